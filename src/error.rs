@@ -1,0 +1,51 @@
+//! The library's error type: every fallible `ryushi` function returns [`Result`].
+
+/// What went wrong, worded for the person who gave the input or ran the job.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// An argument or input value is outside what the method accepts.
+    #[error("invalid input: {what} (expected {expected})")]
+    InvalidInput {
+        /// The argument or key that is wrong, e.g. `search radius`.
+        what: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+    /// A value that must be finite is NaN or infinite.
+    #[error("non-finite {quantity} at particle {particle}")]
+    NonFinite {
+        /// The quantity, e.g. `position`.
+        quantity: &'static str,
+        /// Index of the first offending particle.
+        particle: usize,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file involved.
+        path: std::path::PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// Drawing a plot failed.
+    #[error("plot {path}: {message}")]
+    Plot {
+        /// The image being drawn.
+        path: std::path::PathBuf,
+        /// What the plotting backend reported.
+        message: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(what: impl Into<String>, expected: impl Into<String>) -> Self {
+        Error::InvalidInput {
+            what: what.into(),
+            expected: expected.into(),
+        }
+    }
+}
+
+/// `Result` with [`Error`] as the error type.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,12 @@
+//! ryushi (粒子): particle methods for the multiphysics of natural disasters.
+//!
+//! Data flows one way: scene (particles) → [`neighbours`] (the neighbour graph) →
+//! [`operators`] (stencils on that graph) → physics → outputs. See `docs/` and the
+//! repository's `DESIGN.md` for the architecture.
+
+pub mod error;
+pub mod kernel;
+pub mod neighbours;
+pub mod scene;
+
+pub use error::{Error, Result};

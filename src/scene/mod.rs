@@ -1,0 +1,7 @@
+//! The particle set and the lattices that fill regions with particles.
+
+pub mod lattice;
+pub mod particles;
+
+pub use lattice::{lattice_points, perturb_points};
+pub use particles::{ParticleKind, Particles};
