@@ -7,6 +7,7 @@
 pub mod error;
 pub mod kernel;
 pub mod neighbours;
+pub mod operators;
 pub mod scene;
 
 pub use error::{Error, Result};

@@ -1,7 +1,12 @@
 //! The neighbour graph in compressed-sparse-row form.
 
 use nalgebra::SVector;
+use rayon::prelude::*;
 use std::ops::Range;
+
+/// Particles per parallel work item in [`NeighbourGraph::par_fill_rows`]; fixed so that the
+/// split of work never depends on the thread count.
+const ROW_CHUNK: usize = 1024;
 
 /// For every particle i, the particles j ≠ i with |x_j − x_i| < R (minimum image across
 /// periodic axes), stored as compressed sparse rows: the pairs of particle i occupy
@@ -112,5 +117,39 @@ impl<const D: usize> NeighbourGraph<D> {
             })
             .collect();
         NeighbourGraph::from_rows(self.radius, rows)
+    }
+
+    /// Runs `f(i, row)` for every particle i in parallel, where `row` is particle i's slice
+    /// of the pair-indexed array `out` (`out.len()` must equal [`Self::num_pairs`]), and
+    /// returns the per-particle results in particle order. Each call writes only its own
+    /// particle's entries, so the outcome does not depend on the thread count.
+    pub fn par_fill_rows<T, R, F>(&self, out: &mut [T], f: F) -> Vec<R>
+    where
+        T: Send,
+        R: Send,
+        F: Fn(usize, &mut [T]) -> R + Sync,
+    {
+        assert_eq!(out.len(), self.num_pairs(), "one entry per pair");
+        let n = self.len();
+        let mut pieces = Vec::with_capacity(n.div_ceil(ROW_CHUNK));
+        let mut rest = out;
+        for start in (0..n).step_by(ROW_CHUNK) {
+            let end = (start + ROW_CHUNK).min(n);
+            let (head, tail) = rest.split_at_mut(self.offsets[end] - self.offsets[start]);
+            pieces.push((start, end, head));
+            rest = tail;
+        }
+        pieces
+            .into_par_iter()
+            .flat_map_iter(|(start, end, piece)| {
+                let base = self.offsets[start];
+                let mut results = Vec::with_capacity(end - start);
+                for i in start..end {
+                    let row = &mut piece[self.offsets[i] - base..self.offsets[i + 1] - base];
+                    results.push(f(i, row));
+                }
+                results
+            })
+            .collect()
     }
 }

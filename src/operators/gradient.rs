@@ -1,0 +1,99 @@
+//! Gradient stencils: ⟨∇φ⟩_i = Σ_j g_ij (φ_j − φ_i).
+
+use super::{CorrectionMatrices, StencilInput};
+use crate::neighbours::NeighbourGraph;
+use nalgebra::SVector;
+use rayon::prelude::*;
+
+/// Per-pair gradient weights g_ij (aligned with the graph's pairs) and the particles that
+/// fell back to a simpler gradient.
+#[derive(Debug, Clone)]
+pub struct GradientStencil<const D: usize> {
+    /// g_ij, pair-indexed.
+    pub weights: Vec<SVector<f64, D>>,
+    /// Particles whose correction was ill-conditioned and that use a simpler gradient.
+    pub fallback: Vec<bool>,
+}
+
+impl<const D: usize> GradientStencil<D> {
+    /// Number of particles that fell back.
+    pub fn fallbacks(&self) -> usize {
+        self.fallback.iter().filter(|&&f| f).count()
+    }
+
+    /// ⟨∇φ⟩_i = Σ_j g_ij (φ_j − φ_i) for every particle.
+    pub fn apply(&self, graph: &NeighbourGraph<D>, phi: &[f64]) -> Vec<SVector<f64, D>> {
+        (0..graph.len())
+            .into_par_iter()
+            .map(|i| {
+                let r = graph.pair_range(i);
+                graph
+                    .neighbours_of(i)
+                    .iter()
+                    .zip(&self.weights[r])
+                    .fold(SVector::zeros(), |acc, (&j, g)| {
+                        acc + g * (phi[j as usize] - phi[i])
+                    })
+            })
+            .collect()
+    }
+
+    /// ⟨∇·u⟩_i = Σ_j g_ij · (u_j − u_i) for every particle.
+    pub fn divergence(&self, graph: &NeighbourGraph<D>, u: &[SVector<f64, D>]) -> Vec<f64> {
+        (0..graph.len())
+            .into_par_iter()
+            .map(|i| {
+                let r = graph.pair_range(i);
+                graph
+                    .neighbours_of(i)
+                    .iter()
+                    .zip(&self.weights[r])
+                    .map(|(&j, g)| g.dot(&(u[j as usize] - u[i])))
+                    .sum()
+            })
+            .collect()
+    }
+}
+
+/// Standard SPH gradient in difference form, g_ij = V_j ∇_iW_ij (Monaghan 1992, Eq. 2.8
+/// with φ_i subtracted): exact for constants only.
+pub fn gradient_standard<const D: usize>(input: &StencilInput<D>) -> GradientStencil<D> {
+    let g = input.graph;
+    let mut weights = vec![SVector::zeros(); g.num_pairs()];
+    let fallback = g.par_fill_rows(&mut weights, |i, row| {
+        for ((w, &j), d) in row
+            .iter_mut()
+            .zip(g.neighbours_of(i))
+            .zip(g.displacements_of(i))
+        {
+            *w = input.kernel.gradient(&(-d), d.norm()) * input.volume[j as usize];
+        }
+        false
+    });
+    GradientStencil { weights, fallback }
+}
+
+/// Kernel-gradient-corrected gradient, g_ij = V_j L_i ∇_iW_ij (Bonet & Lok 1999, Eq. 45;
+/// NOTES §2.2): exact for linear fields wherever L_i is well-conditioned, the standard
+/// gradient where it fell back to L_i = I.
+pub fn gradient_corrected<const D: usize>(
+    input: &StencilInput<D>,
+    correction: &CorrectionMatrices<D>,
+) -> GradientStencil<D> {
+    let g = input.graph;
+    let mut weights = vec![SVector::zeros(); g.num_pairs()];
+    g.par_fill_rows(&mut weights, |i, row| {
+        let l = correction.matrix[i];
+        for ((w, &j), d) in row
+            .iter_mut()
+            .zip(g.neighbours_of(i))
+            .zip(g.displacements_of(i))
+        {
+            *w = l * input.kernel.gradient(&(-d), d.norm()) * input.volume[j as usize];
+        }
+    });
+    GradientStencil {
+        weights,
+        fallback: correction.fallback.clone(),
+    }
+}

@@ -1,0 +1,84 @@
+//! What every stencil builder reads: the graph, the kernel, the particle volumes, and the
+//! conditioning limits that decide when a particle falls back to a simpler operator.
+
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourGraph;
+use crate::{Error, Result};
+
+/// The inputs shared by all stencil builders.
+#[derive(Debug, Clone, Copy)]
+pub struct StencilInput<'a, const D: usize> {
+    /// Neighbour graph; its radius must be at least the kernel's support radius.
+    pub graph: &'a NeighbourGraph<D>,
+    /// Smoothing kernel.
+    pub kernel: &'a Kernel,
+    /// Particle volumes V_j, one per particle.
+    pub volume: &'a [f64],
+}
+
+impl<'a, const D: usize> StencilInput<'a, D> {
+    /// Checks that the pieces fit together and returns the input.
+    pub fn new(
+        graph: &'a NeighbourGraph<D>,
+        kernel: &'a Kernel,
+        volume: &'a [f64],
+    ) -> Result<Self> {
+        if volume.len() != graph.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} particle volumes for {} particles",
+                    volume.len(),
+                    graph.len()
+                ),
+                "one volume per particle",
+            ));
+        }
+        if graph.radius() < kernel.support_radius() * (1.0 - 1e-12) {
+            return Err(Error::invalid(
+                format!(
+                    "neighbour radius {} below the kernel support {}",
+                    graph.radius(),
+                    kernel.support_radius()
+                ),
+                "a neighbour graph built with radius ≥ the kernel's support radius",
+            ));
+        }
+        if let Some(i) = volume.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(Error::invalid(
+                format!("volume of particle {i} = {}", volume[i]),
+                "a positive finite volume",
+            ));
+        }
+        Ok(StencilInput {
+            graph,
+            kernel,
+            volume,
+        })
+    }
+}
+
+/// Limits past which a particle's correction matrix counts as ill-conditioned and the
+/// particle falls back to the simpler operator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditioning {
+    /// Smallest singular value allowed for the moment matrix L_i⁻¹ = Σ_j V_j ∇W_ij ⊗ x_ji
+    /// (1 for a full support; about 0.5 at a flat edge, 0.1 in a right-angled corner).
+    /// Default 0.3, after Asai-lab practice (NOTES §2.5).
+    pub min_moment_singular_value: f64,
+    /// Largest condition number allowed for the second-order system (3×3 in 2D, 6×6 in 3D;
+    /// 4–5 for a full support). Default 10³ (NOTES §2.5).
+    pub max_second_order_condition: f64,
+    /// Largest condition number allowed for the cubic least-squares normal matrix, with
+    /// offsets scaled by the support radius. Default 10⁸.
+    pub max_cubic_condition: f64,
+}
+
+impl Default for Conditioning {
+    fn default() -> Self {
+        Conditioning {
+            min_moment_singular_value: 0.3,
+            max_second_order_condition: 1e3,
+            max_cubic_condition: 1e8,
+        }
+    }
+}
