@@ -9,5 +9,6 @@ pub mod kernel;
 pub mod neighbours;
 pub mod operators;
 pub mod scene;
+pub mod validate;
 
 pub use error::{Error, Result};

@@ -8,7 +8,7 @@ use ryushi::kernel::{Kernel, KernelKind};
 use ryushi::neighbours::{NeighbourGraph, NeighbourSearch};
 use ryushi::operators::{
     Conditioning, StencilInput, correction_matrices, full_inverse_decoupled, gradient_corrected,
-    laplacian_cubic, number_density_volumes, second_order,
+    laplacian_cubic, laplacian_standard, number_density_volumes, second_order,
 };
 use ryushi::scene::{lattice_points, perturb_points};
 
@@ -230,7 +230,11 @@ fn exactness<const D: usize>(
 
     let cubic = Poly::<D>::new(coef, 3);
     let phi: Vec<f64> = c.x.iter().map(|x| cubic.value(x)).collect();
-    let lc = laplacian_cubic(&input, limits.max_cubic_condition);
+    let lc = laplacian_cubic(
+        &input,
+        limits.max_cubic_condition,
+        &laplacian_standard(&input),
+    );
     check_laplacian(
         "laplacian_cubic",
         &c,

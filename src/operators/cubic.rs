@@ -10,17 +10,19 @@
 //! the remainder, the Laplacian's error is O(h²) on disordered clouds too.
 
 use super::StencilInput;
-use super::laplacian::{LaplacianStencil, fill_standard_row};
+use super::laplacian::LaplacianStencil;
 use super::small::spd_condition_number;
 use super::taylor::{MAX_CUBIC, cubic_basis, cubic_len};
 use nalgebra::{DMatrix, DVector};
 
 /// The cubic-exact least-squares Laplacian (module docs). A particle whose normal matrix has a
-/// condition number above `max_condition` (or too few neighbours) falls back to the standard
-/// Laplacian.
+/// condition number above `max_condition`, or too few neighbours, takes its row from
+/// `fallback` (normally the 2nd-order Laplacian): a cubic fit is singular wherever the
+/// neighbours lie on three parallel lines, as at the edge of a lattice with h = 1.5Δx.
 pub fn laplacian_cubic<const D: usize>(
     input: &StencilInput<D>,
     max_condition: f64,
+    fallback: &LaplacianStencil,
 ) -> LaplacianStencil {
     let graph = input.graph;
     let radius = input.kernel.support_radius();
@@ -70,7 +72,7 @@ pub fn laplacian_cubic<const D: usize>(
                 false
             }
             None => {
-                fill_standard_row(input, i, row);
+                row.copy_from_slice(&fallback.weights[graph.pair_range(i)]);
                 true
             }
         }

@@ -65,8 +65,11 @@ pub struct Conditioning {
     /// (1 for a full support; about 0.5 at a flat edge, 0.1 in a right-angled corner).
     /// Default 0.3, after Asai-lab practice (NOTES §2.5).
     pub min_moment_singular_value: f64,
-    /// Largest condition number allowed for the second-order system (3×3 in 2D, 6×6 in 3D;
-    /// 4–5 for a full support). Default 10³ (NOTES §2.5).
+    /// Largest condition number allowed for the second-order system, made dimensionless with
+    /// h (≈ 10 for a full support, 10²–10⁴ at a cloud's edge or corner). Default 10⁵: on
+    /// Franke's function at a truncated support (Δx = 1/320, 20 % disorder) a limit of 10³
+    /// sends 33 edge particles to the standard Laplacian, whose error there is ~400, and
+    /// raises the edge RMSE from 0.27 to 3.6 (NOTES §2.5 suggests 10³ for the 3×3 matrix).
     pub max_second_order_condition: f64,
     /// Largest condition number allowed for the cubic least-squares normal matrix, with
     /// offsets scaled by the support radius. Default 10⁸.
@@ -77,7 +80,7 @@ impl Default for Conditioning {
     fn default() -> Self {
         Conditioning {
             min_moment_singular_value: 0.3,
-            max_second_order_condition: 1e3,
+            max_second_order_condition: 1e5,
             max_cubic_condition: 1e8,
         }
     }

@@ -27,7 +27,7 @@ pub enum LaplacianModel {
     SecondOrder,
     /// The published full inverse with the 1st-order gradient, [`full_inverse_decoupled`].
     FullInverseDecoupled,
-    /// [`laplacian_cubic`], exact for cubics.
+    /// [`laplacian_cubic`], exact for cubics; falls back to the 2nd-order Laplacian.
     Cubic,
 }
 
@@ -131,7 +131,11 @@ impl<const D: usize> Operators<D> {
             LaplacianModel::FullInverseDecoupled => {
                 full_inverse_decoupled(input, &correction, limits.max_second_order_condition)
             }
-            LaplacianModel::Cubic => laplacian_cubic(input, limits.max_cubic_condition),
+            LaplacianModel::Cubic => laplacian_cubic(
+                input,
+                limits.max_cubic_condition,
+                &second.take().expect("built above").laplacian,
+            ),
         };
         Operators {
             correction,

@@ -16,19 +16,22 @@
 //! ∇φ_i ([`full_inverse_decoupled`]); then it is exact for quadratics only on symmetric
 //! neighbourhoods, and on a disordered cloud it keeps an O(1)·ε² error floor relative to |H|
 //! (NOTES §2.4, "Important implementation finding"). [`second_order`] solves both equations
-//! together — the fixed point of feeding the 2nd-order gradient back into FI — by eliminating
-//! the gradient: with B = ½ Σ G qᵀ, C = 2 Σ ω q dᵀ and a = Σ G φ_ji,
+//! together — the fixed point of feeding the 2nd-order gradient back into FI — as one coupled
+//! system of D + D(D+1)/2 unknowns (5 in 2D, 9 in 3D; NOTES §2.4 "coupled solve"):
 //!
-//!   (M_i − C B) D_i = 2 Σ_j ω_ij q_ij φ_ji − C a,      ∇φ_i = a − B D_i,
+//!   [ A  B ] [∇φ_i]   [ Σ_j G_ij φ_ji        ]      A = Σ_j G_ij d_ijᵀ (= I where L_i exists),
+//!   [ C  M ] [ D_i] = [ 2 Σ_j ω_ij q_ij φ_ji ],     B = ½ Σ_j G_ij q_ijᵀ,  C = 2 Σ_j ω_ij q_ij d_ijᵀ,
 //!
-//! still one small solve per particle, and exact for every quadratic on any cloud where the
-//! matrix is regular. Both results are linear in φ_ji, so they are stencils.
+//! exact for every quadratic on any cloud where the matrix is regular — also where L_i does
+//! not exist (a corner of the cloud), since A is kept. The result is linear in φ_ji, so it is a
+//! stencil: with Kᵀ y = [0; e] the Laplacian weight is y·[G_ij; 2ω_ij q_ij].
 
 use super::laplacian::{LaplacianStencil, fill_standard_row};
 use super::small::condition_number;
 use super::taylor::{hessian_len, quadratic};
 use super::{CorrectionMatrices, GradientStencil, StencilInput};
 use nalgebra::{DMatrix, DVector, SVector};
+use rayon::prelude::*;
 
 /// The 2nd-order gradient and Laplacian of one build.
 #[derive(Debug, Clone)]
@@ -96,86 +99,104 @@ fn assemble<const D: usize>(
     (m, c, b)
 }
 
+/// The coupled matrix of particle i, scaled to be dimensionless: the Hessian unknowns are
+/// multiplied by h and the Hessian equations by h, so every block is O(1) and the condition
+/// number measures the particle's neighbourhood, not the units.
+fn coupled_matrix<const D: usize>(
+    input: &StencilInput<D>,
+    correction: &CorrectionMatrices<D>,
+    i: usize,
+) -> DMatrix<f64> {
+    let nh = hessian_len(D);
+    let h = input.kernel.h();
+    let mut k = DMatrix::<f64>::zeros(D + nh, D + nh);
+    for p in pairs(input, correction, i) {
+        for r in 0..D {
+            for c in 0..D {
+                k[(r, c)] += p.g[r] * p.d[c];
+            }
+            for a in 0..nh {
+                k[(r, D + a)] += 0.5 * p.g[r] * p.q[a] / h;
+            }
+        }
+        for a in 0..nh {
+            let wq = p.omega * p.q[a];
+            for c in 0..D {
+                k[(D + a, c)] += 2.0 * wq * p.d[c] * h;
+            }
+            for e in 0..nh {
+                k[(D + a, D + e)] += wq * p.q[e];
+            }
+        }
+    }
+    k
+}
+
 /// The Laplacian selector e = [1, …, 1, 0, …] (the squares of the quadratic basis).
 fn laplacian_selector(d: usize) -> DVector<f64> {
     DVector::from_fn(hessian_len(d), |a, _| if a < d { 1.0 } else { 0.0 })
 }
 
 /// The self-consistent 2nd-order gradient and full-inverse Laplacian (module docs): exact for
-/// quadratic fields on any cloud. A particle whose matrix M_i − C B has a condition number
-/// above `max_condition` falls back to the corrected gradient and the standard Laplacian.
+/// quadratic fields on any cloud. A particle whose (scaled) coupled matrix has a condition
+/// number above `max_condition` falls back to the corrected gradient and the standard
+/// Laplacian.
 pub fn second_order<const D: usize>(
     input: &StencilInput<D>,
     correction: &CorrectionMatrices<D>,
     max_condition: f64,
 ) -> SecondOrder<D> {
     let graph = input.graph;
-    let e = laplacian_selector(D);
-    let mut lap = vec![0.0; graph.num_pairs()];
-    let mut grad = vec![SVector::<f64, D>::zeros(); graph.num_pairs()];
-    // Two passes over the same rows keep each pass writing one array; the solve is repeated,
-    // which is cheap next to the pair loops.
-    let solve = |i: usize| {
-        let (m, c, b) = assemble(input, correction, i);
-        let s = &m - &c * &b;
-        if !(condition_number(&s) <= max_condition) {
-            return None;
-        }
-        let lu = s.transpose().lu();
-        let sv = lu.solve(&e)?; // Sᵀ s = e
-        let x = lu.solve(&b.transpose())?; // Sᵀ X = Bᵀ, X = (B S⁻¹)ᵀ
-        let cts = c.transpose() * &sv; // Cᵀ s (D)
-        let xtc = x.transpose() * &c; // (B S⁻¹) C (D × D)
-        Some((sv, x, cts, xtc))
-    };
-    let fallback = graph.par_fill_rows(&mut lap, |i, row| match solve(i) {
-        Some((sv, _, cts, _)) => {
-            for (w, p) in row.iter_mut().zip(pairs(input, correction, i)) {
-                let sq: f64 = (0..sv.len()).map(|a| sv[a] * p.q[a]).sum();
-                let cg: f64 = (0..D).map(|k| cts[k] * p.g[k]).sum();
-                *w = 2.0 * p.omega * sq - cg;
-            }
-            false
-        }
-        None => {
-            fill_standard_row(input, i, row);
-            true
-        }
-    });
-    graph.par_fill_rows(&mut grad, |i, row| match solve(i) {
-        Some((_, x, _, xtc)) => {
-            let nh = x.nrows();
-            for (w, p) in row.iter_mut().zip(pairs(input, correction, i)) {
-                let mut out = p.g;
-                for k in 0..D {
-                    let mut t = 0.0;
-                    for a in 0..nh {
-                        t += x[(a, k)] * 2.0 * p.omega * p.q[a];
-                    }
-                    let mut u = 0.0;
-                    for l in 0..D {
-                        u += xtc[(k, l)] * p.g[l];
-                    }
-                    out[k] += u - t;
+    let nh = hessian_len(D);
+    let h = input.kernel.h();
+    // Right-hand sides of Kᵀ Y = E: column 0 selects the Laplacian, columns 1..=D the gradient,
+    // in the scaled unknowns (Hessian unknowns are h·D, so the Laplacian is e·(h D)/h).
+    let mut sel = DMatrix::<f64>::zeros(D + nh, 1 + D);
+    for a in 0..D {
+        sel[(D + a, 0)] = 1.0 / h;
+        sel[(a, 1 + a)] = 1.0;
+    }
+    let mut both = vec![(0.0, SVector::<f64, D>::zeros()); graph.num_pairs()];
+    let fallback = graph.par_fill_rows(&mut both, |i, row| {
+        let k = coupled_matrix(input, correction, i);
+        let y = if condition_number(&k) <= max_condition {
+            k.transpose().lu().solve(&sel)
+        } else {
+            None
+        };
+        match y {
+            Some(y) => {
+                for (w, p) in row.iter_mut().zip(pairs(input, correction, i)) {
+                    // Scaled right-hand-side entries of this pair: [G; 2ω q h].
+                    let weight = |col: usize| -> f64 {
+                        let mut t = 0.0;
+                        for r in 0..D {
+                            t += y[(r, col)] * p.g[r];
+                        }
+                        for a in 0..nh {
+                            t += y[(D + a, col)] * 2.0 * p.omega * p.q[a] * h;
+                        }
+                        t
+                    };
+                    *w = (weight(0), SVector::from_fn(|r, _| weight(1 + r)));
                 }
-                *w = out;
+                false
             }
-        }
-        None => {
-            for (w, p) in row.iter_mut().zip(pairs(input, correction, i)) {
-                *w = p.g;
+            None => {
+                let mut lap = vec![0.0; row.len()];
+                fill_standard_row(input, i, &mut lap);
+                for ((w, p), l) in row.iter_mut().zip(pairs(input, correction, i)).zip(lap) {
+                    *w = (l, p.g);
+                }
+                true
             }
         }
     });
-    let gradient_fallback = fallback
-        .iter()
-        .zip(&correction.fallback)
-        .map(|(&a, &b)| a || b)
-        .collect();
+    let (lap, grad): (Vec<f64>, Vec<SVector<f64, D>>) = both.into_par_iter().unzip();
     SecondOrder {
         gradient: GradientStencil {
             weights: grad,
-            fallback: gradient_fallback,
+            fallback: fallback.clone(),
         },
         laplacian: LaplacianStencil {
             weights: lap,

@@ -1,0 +1,5 @@
+//! Built-in verification and validation benchmarks: each builds its case, runs it, compares
+//! with an exact solution or published data, and reports a table, a JSON object and plots.
+
+pub mod functions;
+pub mod operators;
