@@ -5,6 +5,7 @@
 //! repository's `DESIGN.md` for the architecture.
 
 pub mod error;
+pub mod io;
 pub mod kernel;
 pub mod neighbours;
 pub mod operators;

@@ -5,8 +5,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use ryushi::kernel::KernelKind;
 use ryushi::operators::Conditioning;
-use ryushi::validate::operators::{Study, StudyConfig, run_study, table};
-use std::io::IsTerminal;
+use ryushi::validate::operators::{Study, StudyConfig, plot_study, run_study, table};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -50,10 +49,10 @@ struct OperatorArgs {
     #[arg(long, default_value = "wendland_c2")]
     kernel: String,
     /// h/Δx in 2D.
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
     hdx_2d: f64,
     /// h/Δx in 3D.
-    #[arg(long, default_value_t = 1.3)]
+    #[arg(long, default_value_t = 1.3, allow_negative_numbers = true)]
     hdx_3d: f64,
     /// Particles per unit length in 2D, comma separated, coarsest first.
     #[arg(long, value_delimiter = ',', default_values_t = [20usize, 40, 80, 160, 320])]
@@ -87,7 +86,7 @@ struct Failure {
 impl From<anyhow::Error> for Failure {
     fn from(error: anyhow::Error) -> Self {
         let code = match error.downcast_ref::<ryushi::Error>() {
-            Some(ryushi::Error::InvalidInput { .. }) => 2,
+            Some(ryushi::Error::InvalidInput { .. } | ryushi::Error::Io { .. }) => 2,
             _ => 1,
         };
         Failure { code, error }
@@ -134,12 +133,7 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
         ..StudyConfig::default()
     };
     cfg.validate().context("validate operators")?;
-    let quiet = args.json || !std::io::stderr().is_terminal();
-    let mut log = |line: String| {
-        if !quiet || args.json {
-            eprintln!("{line}");
-        }
-    };
+    let mut log = |line: String| eprintln!("{line}");
     let study: Study = run_study(&cfg, &mut log).context("validate operators")?;
     std::fs::create_dir_all(&args.out)
         .map_err(|source| ryushi::Error::Io {
@@ -162,6 +156,11 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
         println!("\nresults: {}", results_path.display());
         println!("wall time: {:.1} s", study.wall_s);
     }
-    let _ = args.no_plot;
+    if !args.no_plot {
+        let files = plot_study(&study, &args.out).context("drawing the convergence plots")?;
+        for f in files {
+            eprintln!("plot: {}", f.display());
+        }
+    }
     Ok(())
 }

@@ -103,7 +103,28 @@ impl<const D: usize> NeighbourSearch<D> {
     ///
     /// Errors on a non-finite position, or one outside the interval of a periodic axis.
     pub fn build(&self, positions: &[SVector<f64, D>]) -> Result<NeighbourGraph<D>> {
+        let mut graph = NeighbourGraph::from_rows(self.radius, Vec::new());
+        self.rebuild(positions, &mut graph)?;
+        Ok(graph)
+    }
+
+    /// Rebuilds `graph` for `positions` in place, reusing its allocations (what a time step
+    /// does: after the first step no memory is allocated or first touched).
+    ///
+    /// Two parallel passes over fixed chunks of particles: the first counts each particle's
+    /// neighbours, the second writes them into their CSR rows. Errors as [`Self::build`]; on an
+    /// error `graph` is left empty.
+    pub fn rebuild(
+        &self,
+        positions: &[SVector<f64, D>],
+        graph: &mut NeighbourGraph<D>,
+    ) -> Result<()> {
         let n = positions.len();
+        graph.radius = self.radius;
+        graph.offsets.clear();
+        graph.offsets.push(0);
+        graph.neighbours.clear();
+        graph.displacements.clear();
         if n > u32::MAX as usize {
             return Err(Error::invalid(
                 format!("{n} particles"),
@@ -120,121 +141,64 @@ impl<const D: usize> NeighbourSearch<D> {
             });
         }
         if n == 0 {
-            return Ok(NeighbourGraph::from_rows(self.radius, Vec::new()));
+            return Ok(());
         }
         let grid = self.grid(positions)?;
+        let cells = CellIndex::new(&grid, positions);
+        let scanner = Scanner {
+            grid: &grid,
+            cells: &cells,
+            positions,
+            periods: self.periods(),
+            r2: self.radius * self.radius,
+            stencil: stencil::<D>(),
+        };
 
-        // Counting sort of particle indices by linear cell index.
-        let cell_of: Vec<u32> = positions
-            .par_iter()
-            .map(|x| grid.linear(&grid.cell_coords(x)) as u32)
-            .collect();
-        let ncells = grid.total();
-        let mut cell_start = vec![0usize; ncells + 1];
-        for &c in &cell_of {
-            cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..ncells {
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut sorted = vec![0u32; n];
-        for (i, &c) in cell_of.iter().enumerate() {
-            sorted[fill[c as usize]] = i as u32;
-            fill[c as usize] += 1;
-        }
-        let sorted_pos: Vec<SVector<f64, D>> =
-            sorted.par_iter().map(|&i| positions[i as usize]).collect();
-
-        // Offsets of the 3^D neighbouring cells, as per-axis steps in {−1, 0, 1}.
-        let stencil: Vec<[i64; D]> = (0..3usize.pow(D as u32))
-            .map(|m| {
-                let mut o = [0i64; D];
-                let mut rest = m;
-                for ok in o.iter_mut() {
-                    *ok = (rest % 3) as i64 - 1;
-                    rest /= 3;
+        // Pass 1: neighbour counts, then their prefix sum as row offsets.
+        graph.offsets.resize(n + 1, 0);
+        graph.offsets[1..]
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(chunk, out)| {
+                for (k, o) in out.iter_mut().enumerate() {
+                    let mut count = 0;
+                    scanner.for_each_neighbour(chunk * CHUNK + k, |_, _| count += 1);
+                    *o = count;
                 }
-                o
-            })
-            .collect();
-        let periods = self.periods();
-        let r2 = self.radius * self.radius;
+            });
+        for i in 0..n {
+            graph.offsets[i + 1] += graph.offsets[i];
+        }
+        let total = graph.offsets[n];
+        graph.neighbours.resize(total, 0);
+        graph.displacements.resize(total, SVector::zeros());
 
-        let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<SVector<f64, D>>)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|chunk| {
-                let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(n);
-                let mut counts = Vec::with_capacity(range.len());
-                let mut nbrs = Vec::with_capacity(range.len() * 32);
-                let mut disp = Vec::with_capacity(range.len() * 32);
-                for i in range {
-                    let xi = positions[i];
-                    let ci = grid.cell_coords(&xi);
-                    let before = nbrs.len();
-                    'cells: for o in &stencil {
-                        let mut cj = [0usize; D];
-                        let mut shift = [0.0f64; D];
-                        for k in 0..D {
-                            let c = ci[k] as i64 + o[k];
-                            let m = grid.counts[k] as i64;
-                            if c < 0 || c >= m {
-                                match periods[k] {
-                                    Some(l) => {
-                                        // A cell below 0 is the top cell's image at x_j − L;
-                                        // one above the top is the bottom cell's at x_j + L.
-                                        shift[k] = if c < 0 { -l } else { l };
-                                        cj[k] = c.rem_euclid(m) as usize;
-                                    }
-                                    None => continue 'cells,
-                                }
-                            } else {
-                                cj[k] = c as usize;
-                            }
-                        }
-                        let lc = grid.linear(&cj);
-                        for s in cell_start[lc]..cell_start[lc + 1] {
-                            let j = sorted[s];
-                            if j as usize == i {
-                                continue;
-                            }
-                            let mut d = sorted_pos[s] - xi;
-                            for k in 0..D {
-                                if shift[k] != 0.0 {
-                                    d[k] += shift[k];
-                                }
-                            }
-                            if d.norm_squared() < r2 {
-                                nbrs.push(j);
-                                disp.push(d);
-                            }
-                        }
-                    }
-                    counts.push(nbrs.len() - before);
-                }
-                (counts, nbrs, disp)
-            })
-            .collect();
-
-        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0usize);
-        let mut neighbours = Vec::with_capacity(total);
-        let mut displacements = Vec::with_capacity(total);
-        for (counts, nb, d) in chunks {
-            for c in counts {
-                let last = *offsets.last().expect("offsets starts with 0");
-                offsets.push(last + c);
+        // Pass 2: each chunk of particles fills its own contiguous slice of the rows.
+        let offsets = &graph.offsets;
+        let mut pieces = Vec::with_capacity(n.div_ceil(CHUNK));
+        let mut nb_rest = &mut graph.neighbours[..];
+        let mut d_rest = &mut graph.displacements[..];
+        for start in (0..n).step_by(CHUNK) {
+            let end = (start + CHUNK).min(n);
+            let len = offsets[end] - offsets[start];
+            let (nb, nb_tail) = nb_rest.split_at_mut(len);
+            let (d, d_tail) = d_rest.split_at_mut(len);
+            pieces.push((start, end, nb, d));
+            nb_rest = nb_tail;
+            d_rest = d_tail;
+        }
+        pieces.into_par_iter().for_each(|(start, end, nb, d)| {
+            let mut k = 0;
+            for i in start..end {
+                scanner.for_each_neighbour(i, |j, dij| {
+                    nb[k] = j;
+                    d[k] = dij;
+                    k += 1;
+                });
             }
-            neighbours.extend_from_slice(&nb);
-            displacements.extend_from_slice(&d);
-        }
-        Ok(NeighbourGraph {
-            radius: self.radius,
-            offsets,
-            neighbours,
-            displacements,
-        })
+            debug_assert_eq!(k, nb.len());
+        });
+        Ok(())
     }
 
     /// The cell grid: periodic axes split their interval into ⌊L/R⌋ cells; other axes cover
@@ -309,6 +273,119 @@ impl<const D: usize> NeighbourSearch<D> {
             counts,
             strides,
         })
+    }
+}
+
+/// Particle indices counting-sorted by linear cell index, with their positions in that order.
+struct CellIndex<const D: usize> {
+    /// Pairs of cell c are `sorted[cell_start[c]..cell_start[c + 1]]`.
+    cell_start: Vec<usize>,
+    sorted: Vec<u32>,
+    sorted_pos: Vec<SVector<f64, D>>,
+}
+
+impl<const D: usize> CellIndex<D> {
+    fn new(grid: &Grid<D>, positions: &[SVector<f64, D>]) -> Self {
+        let cell_of: Vec<u32> = positions
+            .par_iter()
+            .map(|x| grid.linear(&grid.cell_coords(x)) as u32)
+            .collect();
+        let ncells = grid.total();
+        let mut cell_start = vec![0usize; ncells + 1];
+        for &c in &cell_of {
+            cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncells {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut sorted = vec![0u32; positions.len()];
+        for (i, &c) in cell_of.iter().enumerate() {
+            sorted[fill[c as usize]] = i as u32;
+            fill[c as usize] += 1;
+        }
+        let sorted_pos = sorted.par_iter().map(|&i| positions[i as usize]).collect();
+        CellIndex {
+            cell_start,
+            sorted,
+            sorted_pos,
+        }
+    }
+}
+
+/// Offsets of the 3^D cells around a cell, as per-axis steps in {−1, 0, 1}.
+fn stencil<const D: usize>() -> Vec<[i64; D]> {
+    (0..3usize.pow(D as u32))
+        .map(|m| {
+            let mut o = [0i64; D];
+            let mut rest = m;
+            for ok in o.iter_mut() {
+                *ok = (rest % 3) as i64 - 1;
+                rest /= 3;
+            }
+            o
+        })
+        .collect()
+}
+
+/// Everything the per-particle scan reads.
+struct Scanner<'a, const D: usize> {
+    grid: &'a Grid<D>,
+    cells: &'a CellIndex<D>,
+    positions: &'a [SVector<f64, D>],
+    periods: [Option<f64>; D],
+    r2: f64,
+    stencil: Vec<[i64; D]>,
+}
+
+impl<const D: usize> Scanner<'_, D> {
+    /// Calls `visit(j, d_ij)` for every neighbour j ≠ i of particle i, with d_ij = x_j − x_i
+    /// shifted by ±L across periodic axes, in a fixed order (cells of the stencil, then the
+    /// cell's particles in sorted order).
+    #[inline]
+    fn for_each_neighbour(&self, i: usize, mut visit: impl FnMut(u32, SVector<f64, D>)) {
+        let xi = self.positions[i];
+        let ci = self.grid.cell_coords(&xi);
+        'cells: for o in &self.stencil {
+            let mut cj = [0usize; D];
+            let mut shift = [0.0f64; D];
+            for k in 0..D {
+                let c = ci[k] as i64 + o[k];
+                let m = self.grid.counts[k] as i64;
+                if c < 0 || c >= m {
+                    match self.periods[k] {
+                        Some(l) => {
+                            // A cell below 0 is the top cell's image at x_j − L;
+                            // one above the top is the bottom cell's at x_j + L.
+                            shift[k] = if c < 0 { -l } else { l };
+                            cj[k] = c.rem_euclid(m) as usize;
+                        }
+                        None => continue 'cells,
+                    }
+                } else {
+                    cj[k] = c as usize;
+                }
+            }
+            let lc = self.grid.linear(&cj);
+            let range = self.cells.cell_start[lc]..self.cells.cell_start[lc + 1];
+            for (&j, xj) in self.cells.sorted[range.clone()]
+                .iter()
+                .zip(&self.cells.sorted_pos[range])
+            {
+                if j as usize == i {
+                    continue;
+                }
+                let mut d = xj - xi;
+                for k in 0..D {
+                    if shift[k] != 0.0 {
+                        d[k] += shift[k];
+                    }
+                }
+                if d.norm_squared() < self.r2 {
+                    visit(j, d);
+                }
+            }
+        }
     }
 }
 
@@ -477,6 +554,19 @@ mod tests {
         let p = s.periodic(0, 0.0, 1.0).unwrap();
         assert!(p.build(&[SVector::from([1.5, 0.0])]).is_err());
         assert_eq!(p.build(&[]).unwrap().len(), 0);
+    }
+
+    #[test]
+    fn rebuild_reuses_the_graph_and_matches_a_fresh_build() {
+        let mut x = lattice_points::<2>(SVector::zeros(), 0.02, [40, 40]);
+        let s = NeighbourSearch::new(0.05).unwrap();
+        let mut g = s.build(&x).unwrap();
+        perturb_points(&mut x, 0.006, 9);
+        s.rebuild(&x, &mut g).unwrap();
+        assert_eq!(g, s.build(&x).unwrap());
+        x.truncate(100);
+        s.rebuild(&x, &mut g).unwrap();
+        assert_eq!(g, s.build(&x).unwrap());
     }
 
     #[test]

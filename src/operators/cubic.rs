@@ -11,7 +11,7 @@
 
 use super::StencilInput;
 use super::laplacian::LaplacianStencil;
-use super::small::spd_condition_number;
+use super::small::spd_inverse_with_condition;
 use super::taylor::{MAX_CUBIC, cubic_basis, cubic_len};
 use nalgebra::{DMatrix, DVector};
 
@@ -49,18 +49,17 @@ pub fn laplacian_cubic<const D: usize>(
                 normal[c * n + r]
             }
         });
-        let z = if disp.len() >= n && spd_condition_number(&nm) <= max_condition {
-            // Selector of the squares s_k², which sit right after the D linear terms.
-            let rhs = DVector::from_fn(n, |a, _| {
-                if (D..2 * D).contains(&a) {
-                    2.0 * inv_r * inv_r
-                } else {
-                    0.0
-                }
-            });
-            nm.cholesky().map(|ch| ch.solve(&rhs))
-        } else {
-            None
+        // Selector of the squares s_k², which sit right after the D linear terms.
+        let rhs = DVector::from_fn(n, |a, _| {
+            if (D..2 * D).contains(&a) {
+                2.0 * inv_r * inv_r
+            } else {
+                0.0
+            }
+        });
+        let z = match spd_inverse_with_condition(&nm) {
+            Some((inv, cond)) if disp.len() >= n && cond <= max_condition => Some(inv * rhs),
+            _ => None,
         };
         match z {
             Some(z) => {

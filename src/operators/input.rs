@@ -65,15 +65,39 @@ pub struct Conditioning {
     /// (1 for a full support; about 0.5 at a flat edge, 0.1 in a right-angled corner).
     /// Default 0.3, after Asai-lab practice (NOTES §2.5).
     pub min_moment_singular_value: f64,
-    /// Largest condition number allowed for the second-order system, made dimensionless with
+    /// Largest 1-norm condition number allowed for the second-order system, made dimensionless with
     /// h (≈ 10 for a full support, 10²–10⁴ at a cloud's edge or corner). Default 10⁵: on
     /// Franke's function at a truncated support (Δx = 1/320, 20 % disorder) a limit of 10³
     /// sends 33 edge particles to the standard Laplacian, whose error there is ~400, and
     /// raises the edge RMSE from 0.27 to 3.6 (NOTES §2.5 suggests 10³ for the 3×3 matrix).
     pub max_second_order_condition: f64,
-    /// Largest condition number allowed for the cubic least-squares normal matrix, with
+    /// Largest 1-norm condition number allowed for the cubic least-squares normal matrix, with
     /// offsets scaled by the support radius. Default 10⁸.
     pub max_cubic_condition: f64,
+}
+
+impl Conditioning {
+    /// Rejects limits that are not numbers in their range.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.min_moment_singular_value.is_finite() && self.min_moment_singular_value >= 0.0) {
+            return Err(Error::invalid(
+                format!("moment-matrix limit {}", self.min_moment_singular_value),
+                "a finite smallest singular value ≥ 0",
+            ));
+        }
+        for (name, v) in [
+            ("2nd-order", self.max_second_order_condition),
+            ("cubic", self.max_cubic_condition),
+        ] {
+            if v.is_nan() || v < 1.0 {
+                return Err(Error::invalid(
+                    format!("{name} condition-number limit {v}"),
+                    "a condition number ≥ 1 (∞ allowed)",
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for Conditioning {

@@ -27,7 +27,7 @@
 //! stencil: with Kᵀ y = [0; e] the Laplacian weight is y·[G_ij; 2ω_ij q_ij].
 
 use super::laplacian::{LaplacianStencil, fill_standard_row};
-use super::small::condition_number;
+use super::small::inverse_with_condition;
 use super::taylor::{hessian_len, quadratic};
 use super::{CorrectionMatrices, GradientStencil, StencilInput};
 use nalgebra::{DMatrix, DVector, SVector};
@@ -138,8 +138,8 @@ fn laplacian_selector(d: usize) -> DVector<f64> {
 }
 
 /// The self-consistent 2nd-order gradient and full-inverse Laplacian (module docs): exact for
-/// quadratic fields on any cloud. A particle whose (scaled) coupled matrix has a condition
-/// number above `max_condition` falls back to the corrected gradient and the standard
+/// quadratic fields on any cloud. A particle whose (scaled) coupled matrix has a 1-norm
+/// condition number above `max_condition` falls back to the corrected gradient and the standard
 /// Laplacian.
 pub fn second_order<const D: usize>(
     input: &StencilInput<D>,
@@ -159,10 +159,9 @@ pub fn second_order<const D: usize>(
     let mut both = vec![(0.0, SVector::<f64, D>::zeros()); graph.num_pairs()];
     let fallback = graph.par_fill_rows(&mut both, |i, row| {
         let k = coupled_matrix(input, correction, i);
-        let y = if condition_number(&k) <= max_condition {
-            k.transpose().lu().solve(&sel)
-        } else {
-            None
+        let y = match inverse_with_condition(&k) {
+            Some((inv, cond)) if cond <= max_condition => Some(inv.transpose() * &sel),
+            _ => None,
         };
         match y {
             Some(y) => {
@@ -220,10 +219,9 @@ pub fn full_inverse_decoupled<const D: usize>(
     let mut weights = vec![0.0; graph.num_pairs()];
     let fallback = graph.par_fill_rows(&mut weights, |i, row| {
         let (m, c, _) = assemble(input, correction, i);
-        let cv = if condition_number(&m) <= max_condition {
-            m.lu().solve(&e)
-        } else {
-            None
+        let cv = match inverse_with_condition(&m) {
+            Some((inv, cond)) if cond <= max_condition => Some(inv * &e),
+            _ => None,
         };
         match cv {
             Some(cv) => {

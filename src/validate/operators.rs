@@ -94,6 +94,7 @@ impl Default for StudyConfig {
 impl StudyConfig {
     /// Rejects settings that cannot give a convergence order.
     pub fn validate(&self) -> Result<()> {
+        self.conditioning.validate()?;
         for (name, n) in [("2D spacings", &self.n_2d), ("3D spacings", &self.n_3d)] {
             if n.len() < 2 || n.windows(2).any(|w| w[1] <= w[0]) || n[0] < 4 {
                 return Err(Error::invalid(
@@ -416,4 +417,91 @@ pub fn table(study: &Study) -> String {
         }
     }
     s
+}
+
+/// Colour of each operator's lines in the plots (index as [`OPERATORS`]).
+const COLORS: [(u8, u8, u8); 7] = [
+    (90, 90, 90),
+    (31, 119, 180),
+    (214, 39, 40),
+    (90, 90, 90),
+    (255, 127, 14),
+    (214, 39, 40),
+    (44, 160, 44),
+];
+
+/// Draws one PNG per (dimension, support): gradients on the left, Laplacians on the right,
+/// RMSE against Δx on log–log axes, one line per operator and disorder, with reference slopes
+/// 1 and 2. Returns the files written.
+pub fn plot_study(study: &Study, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
+    use crate::io::plot::{LogLogPanel, Marker, Series, draw_loglog};
+    let mut blocks: Vec<(usize, Support)> = Vec::new();
+    for r in &study.results {
+        if !blocks.contains(&(r.dimension, r.support)) {
+            blocks.push((r.dimension, r.support));
+        }
+    }
+    let mut written = Vec::new();
+    for (dim, support) in blocks {
+        let mut panels = Vec::new();
+        for (kind, title) in [("gradient", "gradient"), ("laplacian", "Laplacian")] {
+            let mut series = Vec::new();
+            let mut disorders: Vec<f64> = Vec::new();
+            for r in study
+                .results
+                .iter()
+                .filter(|r| r.dimension == dim && r.support == support)
+            {
+                if !disorders.contains(&r.disorder) {
+                    disorders.push(r.disorder);
+                }
+            }
+            for (k, name) in OPERATORS.iter().enumerate() {
+                if !name.starts_with(kind) {
+                    continue;
+                }
+                for r in study
+                    .results
+                    .iter()
+                    .filter(|r| r.dimension == dim && r.support == support && r.operator == *name)
+                {
+                    let di = disorders.iter().position(|&d| d == r.disorder).unwrap_or(0);
+                    series.push(Series {
+                        label: format!(
+                            "{} ε={:.1} (order {:.2})",
+                            name.trim_start_matches(kind).trim_start_matches('_'),
+                            r.disorder,
+                            r.order
+                        ),
+                        points: r
+                            .spacing
+                            .iter()
+                            .copied()
+                            .zip(r.rmse.iter().copied())
+                            .collect(),
+                        color: COLORS[k],
+                        marker: [Marker::Circle, Marker::Triangle, Marker::Square][di.min(2)],
+                        dashed: di > 0,
+                    });
+                }
+            }
+            let function = study
+                .results
+                .iter()
+                .find(|r| r.dimension == dim)
+                .map(|r| r.function.clone())
+                .unwrap_or_default();
+            panels.push(LogLogPanel {
+                title: format!("{dim}D {title}, {} support — {function}", support.name()),
+                x_label: "particle spacing Δx".into(),
+                y_label: "RMSE".into(),
+                series,
+                reference_slopes: vec![1.0, 2.0],
+            });
+        }
+        let path = dir.join(format!("convergence_{dim}d_{}.png", support.name()));
+        draw_loglog(&path, &panels, 1600, 800)?;
+        written.push(path);
+    }
+    Ok(written)
 }

@@ -1,0 +1,3 @@
+//! Outputs: PNG plots (and, in later issues, VTK/PVD particle files, CSV series, checkpoints).
+
+pub mod plot;
