@@ -4,6 +4,8 @@
 //! [`operators`] (stencils on that graph) → physics → outputs. See `docs/` and the
 //! repository's `DESIGN.md` for the architecture.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod io;
 pub mod kernel;

@@ -304,3 +304,30 @@ fn published_full_inverse_is_exact_for_quadratics_on_a_lattice_but_not_on_a_diso
     // NOTES §2.4: an O(ε²)·|H| floor, about 1e-1 at 20 % disorder.
     assert!(worst[1] > 1e-3, "disordered: {:e}", worst[1]);
 }
+
+#[test]
+fn stencils_do_not_depend_on_the_thread_count() {
+    let build = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let c = cloud::<2>(40, 0.2, 1.5, KernelKind::WendlandC2, 5);
+                let input = StencilInput::new(&c.graph, &c.kernel, &c.volume).unwrap();
+                let corr = correction_matrices(&input, 0.3);
+                let so = second_order(&input, &corr, 1e5);
+                let cubic = laplacian_cubic(&input, 1e8, &so.laplacian);
+                let phi: Vec<f64> = c.x.iter().map(|x| (3.0 * x[0]).sin() * x[1]).collect();
+                let applied = cubic.apply(&c.graph, &phi);
+                (
+                    c.volume,
+                    so.gradient.weights,
+                    so.laplacian.weights,
+                    cubic.weights,
+                    applied,
+                )
+            })
+    };
+    assert_eq!(build(1), build(2));
+}
