@@ -47,5 +47,26 @@ impl Error {
     }
 }
 
+/// Finds the option whose `name` is `given`, or an [`Error::InvalidInput`] that lists the
+/// allowed names (`what` says what was being chosen, e.g. "kernel").
+pub fn parse_name<T: Copy>(
+    what: &str,
+    given: &str,
+    options: &[T],
+    name: fn(T) -> &'static str,
+) -> Result<T> {
+    options
+        .iter()
+        .copied()
+        .find(|&o| name(o) == given)
+        .ok_or_else(|| {
+            let allowed: Vec<&str> = options.iter().map(|&o| name(o)).collect();
+            Error::invalid(
+                format!("{what} `{given}`"),
+                format!("one of {}", allowed.join(", ")),
+            )
+        })
+}
+
 /// `Result` with [`Error`] as the error type.
 pub type Result<T> = std::result::Result<T, Error>;

@@ -49,15 +49,7 @@ impl KernelKind {
 
     /// Parses a kernel name as written by [`KernelKind::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        KernelKind::ALL
-            .into_iter()
-            .find(|k| k.name() == name)
-            .ok_or_else(|| {
-                Error::invalid(
-                    format!("kernel `{name}`"),
-                    format!("one of {}", KernelKind::ALL.map(|k| k.name()).join(", ")),
-                )
-            })
+        crate::error::parse_name("kernel", name, &KernelKind::ALL, KernelKind::name)
     }
 
     /// Support radius in units of h: W(r) = 0 for r ≥ support_factor · h.

@@ -127,6 +127,23 @@ impl<const D: usize> Poly<D> {
 
 const TOL: f64 = 1e-8;
 
+/// Asserts |error(i)| < TOL · scale at every measured particle that did not fall back, and
+/// that at most a tenth of them fell back.
+fn check(name: &str, ids: &[usize], fallback: &[bool], scale: f64, error: impl Fn(usize) -> f64) {
+    let used: Vec<usize> = ids.iter().copied().filter(|&i| !fallback[i]).collect();
+    for &i in &used {
+        let err = error(i);
+        assert!(
+            err < TOL * scale,
+            "{name}: particle {i}: error {err:e} (scale {scale:e})"
+        );
+    }
+    assert!(
+        used.len() * 10 >= ids.len() * 9,
+        "{name}: too many fallbacks"
+    );
+}
+
 fn check_gradient<const D: usize>(
     name: &str,
     c: &Cloud<D>,
@@ -139,19 +156,9 @@ fn check_gradient<const D: usize>(
         .iter()
         .map(|&i| p.gradient(&c.x[i]).norm())
         .fold(1.0, f64::max);
-    let mut checked = 0;
-    for &i in ids {
-        if fallback[i] {
-            continue;
-        }
-        checked += 1;
-        let err = (got[i] - p.gradient(&c.x[i])).norm();
-        assert!(
-            err < TOL * scale,
-            "{name}: particle {i}: error {err:e} (scale {scale:e})"
-        );
-    }
-    assert!(checked * 10 >= ids.len() * 9, "{name}: too many fallbacks");
+    check(name, ids, fallback, scale, |i| {
+        (got[i] - p.gradient(&c.x[i])).norm()
+    });
 }
 
 fn check_laplacian<const D: usize>(
@@ -166,19 +173,9 @@ fn check_laplacian<const D: usize>(
         .iter()
         .map(|&i| p.laplacian(&c.x[i]).abs())
         .fold(1.0, f64::max);
-    let mut checked = 0;
-    for &i in ids {
-        if fallback[i] {
-            continue;
-        }
-        checked += 1;
-        let err = (got[i] - p.laplacian(&c.x[i])).abs();
-        assert!(
-            err < TOL * scale,
-            "{name}: particle {i}: error {err:e} (scale {scale:e})"
-        );
-    }
-    assert!(checked * 10 >= ids.len() * 9, "{name}: too many fallbacks");
+    check(name, ids, fallback, scale, |i| {
+        (got[i] - p.laplacian(&c.x[i])).abs()
+    });
 }
 
 fn exactness<const D: usize>(

@@ -19,54 +19,31 @@ fn find<'a>(
         .unwrap_or_else(|| panic!("no result for {dim}D {op} ε={disorder}"))
 }
 
+/// (dimension, operator, disorder, lower bound, upper bound) on the observed order with full
+/// support: the 2nd-order Laplacian is 2nd order on a lattice and at least 1st under disorder;
+/// the standard Laplacian does not converge under disorder; cubic exactness (Laplacian) and
+/// quadratic exactness (gradient) keep 2nd order under disorder.
+const EXPECTED: [(usize, &str, f64, f64, f64); 8] = [
+    (2, "laplacian_2nd", 0.0, 1.8, f64::INFINITY),
+    (2, "laplacian_2nd", 0.2, 0.9, f64::INFINITY),
+    (2, "laplacian_standard", 0.2, f64::NEG_INFINITY, 0.2),
+    (2, "laplacian_cubic", 0.2, 1.8, f64::INFINITY),
+    (2, "gradient_2nd", 0.2, 1.8, f64::INFINITY),
+    (2, "gradient_corrected", 0.0, 1.8, f64::INFINITY),
+    (3, "laplacian_2nd", 0.0, 1.8, f64::INFINITY),
+    (3, "laplacian_cubic", 0.2, 1.8, f64::INFINITY),
+];
+
 fn check_orders(s: &Study) {
-    let full = Support::Full;
-    let order = |dim, op, e| find(s, dim, op, e, full).order;
-    // The full-inverse Laplacian: 2nd order on a lattice, at least 1st on a disordered cloud.
-    assert!(
-        order(2, "laplacian_2nd", 0.0) >= 1.8,
-        "{}",
-        order(2, "laplacian_2nd", 0.0)
-    );
-    assert!(
-        order(2, "laplacian_2nd", 0.2) >= 0.9,
-        "{}",
-        order(2, "laplacian_2nd", 0.2)
-    );
-    // The standard Laplacian does not converge on a disordered cloud.
-    assert!(
-        order(2, "laplacian_standard", 0.2) <= 0.2,
-        "{}",
-        order(2, "laplacian_standard", 0.2)
-    );
-    // Cubic exactness restores 2nd order under disorder; so does quadratic exactness for ∇.
-    assert!(
-        order(2, "laplacian_cubic", 0.2) >= 1.8,
-        "{}",
-        order(2, "laplacian_cubic", 0.2)
-    );
-    assert!(
-        order(2, "gradient_2nd", 0.2) >= 1.8,
-        "{}",
-        order(2, "gradient_2nd", 0.2)
-    );
-    assert!(
-        order(2, "gradient_corrected", 0.0) >= 1.8,
-        "{}",
-        order(2, "gradient_corrected", 0.0)
-    );
-    assert!(
-        order(3, "laplacian_2nd", 0.0) >= 1.8,
-        "{}",
-        order(3, "laplacian_2nd", 0.0)
-    );
-    assert!(
-        order(3, "laplacian_cubic", 0.2) >= 1.8,
-        "{}",
-        order(3, "laplacian_cubic", 0.2)
-    );
+    for (dim, op, disorder, lo, hi) in EXPECTED {
+        let order = find(s, dim, op, disorder, Support::Full).order;
+        assert!(
+            (lo..=hi).contains(&order),
+            "{dim}D {op} ε={disorder}: order {order}"
+        );
+    }
     // With full support no particle needs a fallback.
-    for r in s.results.iter().filter(|r| r.support == full) {
+    for r in s.results.iter().filter(|r| r.support == Support::Full) {
         assert!(
             r.fallbacks.iter().all(|&f| f == 0),
             "{} ε={} fell back",

@@ -119,6 +119,25 @@ impl<const D: usize> NeighbourGraph<D> {
         NeighbourGraph::from_rows(self.radius, rows)
     }
 
+    /// Maps every particle i to `f(i, neighbours, row_data)` in parallel, where `neighbours`
+    /// are particle i's neighbour indices and `row_data` its slice of the pair-indexed array
+    /// `pair_data` (stencil weights, say). Results come back in particle order.
+    pub fn par_map_rows<W, R, F>(&self, pair_data: &[W], f: F) -> Vec<R>
+    where
+        W: Sync,
+        R: Send,
+        F: Fn(usize, &[u32], &[W]) -> R + Sync,
+    {
+        assert_eq!(pair_data.len(), self.num_pairs(), "one entry per pair");
+        (0..self.len())
+            .into_par_iter()
+            .map(|i| {
+                let r = self.pair_range(i);
+                f(i, &self.neighbours[r.clone()], &pair_data[r])
+            })
+            .collect()
+    }
+
     /// Runs `f(i, row)` for every particle i in parallel, where `row` is particle i's slice
     /// of the pair-indexed array `out` (`out.len()` must equal [`Self::num_pairs`]), and
     /// returns the per-particle results in particle order. Each call writes only its own

@@ -3,7 +3,6 @@
 use super::{CorrectionMatrices, StencilInput};
 use crate::neighbours::NeighbourGraph;
 use nalgebra::SVector;
-use rayon::prelude::*;
 
 /// Per-pair gradient weights g_ij (aligned with the graph's pairs) and the particles that
 /// fell back to a simpler gradient.
@@ -23,35 +22,21 @@ impl<const D: usize> GradientStencil<D> {
 
     /// ⟨∇φ⟩_i = Σ_j g_ij (φ_j − φ_i) for every particle.
     pub fn apply(&self, graph: &NeighbourGraph<D>, phi: &[f64]) -> Vec<SVector<f64, D>> {
-        (0..graph.len())
-            .into_par_iter()
-            .map(|i| {
-                let r = graph.pair_range(i);
-                graph
-                    .neighbours_of(i)
-                    .iter()
-                    .zip(&self.weights[r])
-                    .fold(SVector::zeros(), |acc, (&j, g)| {
-                        acc + g * (phi[j as usize] - phi[i])
-                    })
+        graph.par_map_rows(&self.weights, |i, nb, w| {
+            nb.iter().zip(w).fold(SVector::zeros(), |acc, (&j, g)| {
+                acc + g * (phi[j as usize] - phi[i])
             })
-            .collect()
+        })
     }
 
     /// ⟨∇·u⟩_i = Σ_j g_ij · (u_j − u_i) for every particle.
     pub fn divergence(&self, graph: &NeighbourGraph<D>, u: &[SVector<f64, D>]) -> Vec<f64> {
-        (0..graph.len())
-            .into_par_iter()
-            .map(|i| {
-                let r = graph.pair_range(i);
-                graph
-                    .neighbours_of(i)
-                    .iter()
-                    .zip(&self.weights[r])
-                    .map(|(&j, g)| g.dot(&(u[j as usize] - u[i])))
-                    .sum()
-            })
-            .collect()
+        graph.par_map_rows(&self.weights, |i, nb, w| {
+            nb.iter()
+                .zip(w)
+                .map(|(&j, g)| g.dot(&(u[j as usize] - u[i])))
+                .sum()
+        })
     }
 }
 

@@ -3,7 +3,6 @@
 use super::StencilInput;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourGraph;
-use rayon::prelude::*;
 
 /// Per-pair Laplacian weights c_ij (aligned with the graph's pairs) and the particles that
 /// fell back to the standard Laplacian. Row i of a Poisson matrix built from it has
@@ -24,18 +23,12 @@ impl LaplacianStencil {
 
     /// ⟨∇²φ⟩_i = Σ_j c_ij (φ_j − φ_i) for every particle.
     pub fn apply<const D: usize>(&self, graph: &NeighbourGraph<D>, phi: &[f64]) -> Vec<f64> {
-        (0..graph.len())
-            .into_par_iter()
-            .map(|i| {
-                let r = graph.pair_range(i);
-                graph
-                    .neighbours_of(i)
-                    .iter()
-                    .zip(&self.weights[r])
-                    .map(|(&j, c)| c * (phi[j as usize] - phi[i]))
-                    .sum()
-            })
-            .collect()
+        graph.par_map_rows(&self.weights, |i, nb, w| {
+            nb.iter()
+                .zip(w)
+                .map(|(&j, c)| c * (phi[j as usize] - phi[i]))
+                .sum()
+        })
     }
 }
 

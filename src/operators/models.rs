@@ -5,7 +5,8 @@ use super::{
     correction_matrices, full_inverse_decoupled, gradient_corrected, gradient_standard,
     laplacian_cubic, laplacian_standard, second_order,
 };
-use crate::{Error, Result};
+use crate::Result;
+use crate::error::parse_name;
 
 /// Which gradient to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -50,15 +51,7 @@ impl GradientModel {
 
     /// Parses a name written by [`GradientModel::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                Error::invalid(
-                    format!("gradient operator `{name}`"),
-                    format!("one of {}", Self::ALL.map(|m| m.name()).join(", ")),
-                )
-            })
+        parse_name("gradient operator", name, &Self::ALL, Self::name)
     }
 }
 
@@ -83,15 +76,7 @@ impl LaplacianModel {
 
     /// Parses a name written by [`LaplacianModel::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                Error::invalid(
-                    format!("Laplacian operator `{name}`"),
-                    format!("one of {}", Self::ALL.map(|m| m.name()).join(", ")),
-                )
-            })
+        parse_name("Laplacian operator", name, &Self::ALL, Self::name)
     }
 }
 
@@ -142,5 +127,22 @@ impl<const D: usize> Operators<D> {
             gradient,
             laplacian,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_names_round_trip_and_unknown_names_list_the_choices() {
+        for m in GradientModel::ALL {
+            assert_eq!(GradientModel::from_name(m.name()).unwrap(), m);
+        }
+        for m in LaplacianModel::ALL {
+            assert_eq!(LaplacianModel::from_name(m.name()).unwrap(), m);
+        }
+        let e = LaplacianModel::from_name("fourth").unwrap_err().to_string();
+        assert!(e.contains("standard, 2nd_decoupled, 2nd, cubic"), "{e}");
     }
 }
