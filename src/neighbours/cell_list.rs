@@ -313,13 +313,14 @@ impl<const D: usize> CellIndex<D> {
     }
 }
 
-/// Offsets of the 3^D cells around a cell, as per-axis steps in {−1, 0, 1}.
+/// Offsets of the 3^(D−1) rows of cells around a cell: per-axis steps in {−1, 0, 1} along
+/// axes 1..D, with axis 0 (scanned as a run) left at 0.
 fn stencil<const D: usize>() -> Vec<[i64; D]> {
-    (0..3usize.pow(D as u32))
+    (0..3usize.pow(D as u32 - 1))
         .map(|m| {
             let mut o = [0i64; D];
             let mut rest = m;
-            for ok in o.iter_mut() {
+            for ok in o.iter_mut().skip(1) {
                 *ok = (rest % 3) as i64 - 1;
                 rest /= 3;
             }
@@ -346,10 +347,26 @@ impl<const D: usize> Scanner<'_, D> {
     fn for_each_neighbour(&self, i: usize, mut visit: impl FnMut(u32, SVector<f64, D>)) {
         let xi = self.positions[i];
         let ci = self.grid.cell_coords(&xi);
-        'cells: for o in &self.stencil {
+        // Along axis 0 (stride 1) the cells c₀−1..=c₀+1 of a row are consecutive, so their
+        // particles are one contiguous run of the sorted arrays; a periodic wrap adds one cell.
+        let n0 = self.grid.counts[0] as i64;
+        let (lo, hi) = (ci[0] as i64 - 1, ci[0] as i64 + 1);
+        let mut runs: [(usize, usize, f64); 2] = [(0, 0, 0.0); 2];
+        let mut nruns = 1;
+        runs[0] = (lo.max(0) as usize, hi.min(n0 - 1) as usize, 0.0);
+        if let Some(l) = self.periods[0] {
+            if lo < 0 {
+                runs[1] = ((n0 - 1) as usize, (n0 - 1) as usize, -l);
+                nruns = 2;
+            } else if hi >= n0 {
+                runs[1] = (0, 0, l);
+                nruns = 2;
+            }
+        }
+        'rows: for o in &self.stencil {
             let mut cj = [0usize; D];
             let mut shift = [0.0f64; D];
-            for k in 0..D {
+            for k in 1..D {
                 let c = ci[k] as i64 + o[k];
                 let m = self.grid.counts[k] as i64;
                 if c < 0 || c >= m {
@@ -360,29 +377,35 @@ impl<const D: usize> Scanner<'_, D> {
                             shift[k] = if c < 0 { -l } else { l };
                             cj[k] = c.rem_euclid(m) as usize;
                         }
-                        None => continue 'cells,
+                        None => continue 'rows,
                     }
                 } else {
                     cj[k] = c as usize;
                 }
             }
-            let lc = self.grid.linear(&cj);
-            let range = self.cells.cell_start[lc]..self.cells.cell_start[lc + 1];
-            for (&j, xj) in self.cells.sorted[range.clone()]
-                .iter()
-                .zip(&self.cells.sorted_pos[range])
-            {
-                if j as usize == i {
-                    continue;
-                }
-                let mut d = xj - xi;
-                for k in 0..D {
-                    if shift[k] != 0.0 {
-                        d[k] += shift[k];
+            for &(first, last, shift0) in &runs[..nruns] {
+                shift[0] = shift0;
+                let shifted = shift.iter().any(|&v| v != 0.0);
+                cj[0] = first;
+                let start = self.cells.cell_start[self.grid.linear(&cj)];
+                cj[0] = last;
+                let end = self.cells.cell_start[self.grid.linear(&cj) + 1];
+                for (&j, xj) in self.cells.sorted[start..end]
+                    .iter()
+                    .zip(&self.cells.sorted_pos[start..end])
+                {
+                    if j as usize == i {
+                        continue;
                     }
-                }
-                if d.norm_squared() < self.r2 {
-                    visit(j, d);
+                    let mut d = xj - xi;
+                    if shifted {
+                        for k in 0..D {
+                            d[k] += shift[k];
+                        }
+                    }
+                    if d.norm_squared() < self.r2 {
+                        visit(j, d);
+                    }
                 }
             }
         }
