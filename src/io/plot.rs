@@ -105,6 +105,10 @@ fn draw_panel(
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
+    // Tick at every distinct x of the data (the spacings of a convergence study).
+    let mut x_keys: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    x_keys.sort_by(f64::total_cmp);
+    x_keys.dedup();
     let (x0, x1) = (x0 / 1.3, x1 * 1.3);
     let (y0, y1) = (y0 / 3.0, y1 * 3.0);
     let mut chart = ChartBuilder::on(area)
@@ -112,7 +116,10 @@ fn draw_panel(
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .build_cartesian_2d(
+            (x0..x1).log_scale().with_key_points(x_keys),
+            (y0..y1).log_scale(),
+        )
         .map_err(|e| plot_error(path, e))?;
     chart
         .configure_mesh()
@@ -120,7 +127,8 @@ fn draw_panel(
         .y_desc(panel.y_label.as_str())
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
-        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .y_labels(12)
+        .x_label_formatter(&|v| format!("{v:.4}"))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()
         .map_err(|e| plot_error(path, e))?;
