@@ -490,6 +490,33 @@ mod tests {
         }
 
         #[test]
+        fn periodic_disordered_lattice_matches_minimum_image_brute_force(
+            seed in 0u64..1000,
+            disorder in 0.0f64..0.4,
+            hdx in 1.0f64..3.5,
+            axes in 1usize..4,
+        ) {
+            // A 20 × 17 lattice filling [0, 1) × [0, 0.85) exactly, wrapped back into the box.
+            let dx = 0.05;
+            let mut x = lattice_points::<2>(SVector::from([0.0, 0.0]), dx, [20, 17]);
+            perturb_points(&mut x, disorder * dx, seed);
+            let upper = [1.0, 0.85];
+            let mut s = NeighbourSearch::new(hdx * dx).unwrap();
+            for (k, &u) in upper.iter().enumerate() {
+                if axes & (1 << k) != 0 {
+                    s = s.periodic(k, 0.0, u).unwrap();
+                    for p in x.iter_mut() {
+                        p[k] = p[k].rem_euclid(u);
+                        if p[k] >= u {
+                            p[k] = 0.0;
+                        }
+                    }
+                }
+            }
+            check(&x, &s);
+        }
+
+        #[test]
         fn disordered_lattice_matches_brute_force(
             seed in 0u64..1000,
             disorder in 0.0f64..0.4,
