@@ -19,6 +19,18 @@ pub enum Error {
         /// Index of the first offending particle.
         particle: usize,
     },
+    /// An iterative linear solve stopped before reaching its tolerance.
+    #[error(
+        "linear solve did not converge: relative residual {relative_residual:.3e} after {iterations} iterations (tolerance {tolerance:e})"
+    )]
+    NoConvergence {
+        /// Iterations run.
+        iterations: usize,
+        /// ‖b − A x‖ / ‖b‖ reached.
+        relative_residual: f64,
+        /// The tolerance asked for.
+        tolerance: f64,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

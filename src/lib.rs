@@ -9,6 +9,7 @@
 pub mod error;
 pub mod io;
 pub mod kernel;
+pub mod linalg;
 pub mod neighbours;
 pub mod operators;
 pub mod scene;

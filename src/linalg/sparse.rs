@@ -1,0 +1,140 @@
+//! A compressed-sparse-row matrix with a parallel, thread-count-independent product.
+
+use faer::dyn_stack::{MemStack, StackReq};
+use faer::matrix_free::LinOp;
+use faer::{MatMut, MatRef, Par};
+use rayon::prelude::*;
+
+/// Rows per parallel work item of [`CsrMatrix::mul_vec`].
+const ROW_CHUNK: usize = 1024;
+
+/// A square or rectangular sparse matrix in CSR form: row i holds the entries
+/// `values[row_ptr[i]..row_ptr[i + 1]]` in the columns `col_idx[…]`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CsrMatrix {
+    ncols: usize,
+    row_ptr: Vec<usize>,
+    col_idx: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl CsrMatrix {
+    /// An empty matrix with `ncols` columns, to which rows are appended.
+    pub fn with_columns(ncols: usize) -> Self {
+        CsrMatrix {
+            ncols,
+            row_ptr: vec![0],
+            col_idx: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    /// Removes every row, keeping the allocations (for re-assembly each time step).
+    pub fn clear(&mut self, ncols: usize) {
+        self.ncols = ncols;
+        self.row_ptr.clear();
+        self.row_ptr.push(0);
+        self.col_idx.clear();
+        self.values.clear();
+    }
+
+    /// Appends a row with the given (column, value) entries.
+    pub fn push_row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>) {
+        for (c, v) in entries {
+            debug_assert!(c < self.ncols, "column {c} out of {}", self.ncols);
+            self.col_idx.push(c as u32);
+            self.values.push(v);
+        }
+        self.row_ptr.push(self.col_idx.len());
+    }
+
+    /// Number of rows.
+    pub fn nrows(&self) -> usize {
+        self.row_ptr.len() - 1
+    }
+
+    /// Number of columns.
+    pub fn ncols(&self) -> usize {
+        self.ncols
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.values.len()
+    }
+
+    /// The (column, value) entries of row i.
+    pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let r = self.row_ptr[i]..self.row_ptr[i + 1];
+        self.col_idx[r.clone()]
+            .iter()
+            .map(|&c| c as usize)
+            .zip(self.values[r].iter().copied())
+    }
+
+    /// The diagonal entries (sum of the entries in column i of row i; 0 where none).
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.nrows())
+            .into_par_iter()
+            .map(|i| self.row(i).filter(|&(c, _)| c == i).map(|(_, v)| v).sum())
+            .collect()
+    }
+
+    /// y = A x, each row summed in storage order (the same result for any thread count).
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        assert_eq!(x.len(), self.ncols, "x has one entry per column");
+        assert_eq!(y.len(), self.nrows(), "y has one entry per row");
+        y.par_chunks_mut(ROW_CHUNK)
+            .enumerate()
+            .for_each(|(chunk, out)| {
+                for (k, yi) in out.iter_mut().enumerate() {
+                    let i = chunk * ROW_CHUNK + k;
+                    let mut s = 0.0;
+                    for p in self.row_ptr[i]..self.row_ptr[i + 1] {
+                        s += self.values[p] * x[self.col_idx[p] as usize];
+                    }
+                    *yi = s;
+                }
+            });
+    }
+}
+
+impl LinOp<f64> for CsrMatrix {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+
+    fn nrows(&self) -> usize {
+        CsrMatrix::nrows(self)
+    }
+
+    fn ncols(&self) -> usize {
+        self.ncols
+    }
+
+    fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        let mut out = out;
+        let mut x = vec![0.0; self.ncols];
+        let mut y = vec![0.0; CsrMatrix::nrows(self)];
+        for j in 0..rhs.ncols() {
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = rhs[(i, j)];
+            }
+            self.mul_vec(&x, &mut y);
+            for (i, yi) in y.iter().enumerate() {
+                out[(i, j)] = *yi;
+            }
+        }
+    }
+
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
+        // Real matrix: the conjugate is the matrix itself.
+        self.apply(out, rhs, par, stack)
+    }
+}
