@@ -31,6 +31,16 @@ pub enum Error {
         /// The tolerance asked for.
         tolerance: f64,
     },
+    /// A time step could not be completed.
+    #[error("step {step} (t = {time:.6e} s): {message}")]
+    StepFailed {
+        /// The step that failed (1 for the first).
+        step: usize,
+        /// The time the step would have reached (s).
+        time: f64,
+        /// What went wrong, naming the particle where there is one.
+        message: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

@@ -6,7 +6,9 @@
 
 #![warn(missing_docs)]
 
+pub mod boundary;
 pub mod error;
+pub mod fluid;
 pub mod io;
 pub mod kernel;
 pub mod linalg;

@@ -35,6 +35,45 @@ enum Validate {
     /// Accuracy and convergence order of the SPH gradient and Laplacian models on Franke's
     /// function (2D) and sin 2x·cos 3y·eᶻ (3D), ordered and disordered particles.
     Operators(OperatorArgs),
+    /// Lid-driven cavity against Ghia, Ghia & Shin (1982): centreline velocity errors.
+    Cavity(CavityArgs),
+}
+
+#[derive(Args)]
+struct CavityArgs {
+    /// Reynolds number U L / ν: 100, 400, 1000, 3200, 5000, 7500 or 10000.
+    #[arg(long, default_value_t = 100)]
+    re: u32,
+    /// Fluid particles per side.
+    #[arg(long, default_value_t = 50)]
+    nx: usize,
+    /// Laplacian for the PPE and viscous term: standard, 2nd, 2nd_decoupled, cubic.
+    #[arg(long, default_value = "2nd")]
+    laplacian: String,
+    /// Gradient for ∇p and ∇·u*: standard, corrected, 2nd.
+    #[arg(long, default_value = "corrected")]
+    gradient: String,
+    /// Stop at this simulated time even if not steady (default: 30 at Re 100, 60 at 400, 100 above).
+    #[arg(long)]
+    max_time: Option<f64>,
+    /// Density-invariance relaxation α of the PPE.
+    #[arg(long, default_value_t = 0.01)]
+    alpha: f64,
+    /// CFL number.
+    #[arg(long, default_value_t = 0.2)]
+    cfl: f64,
+    /// Turn particle shifting off.
+    #[arg(long)]
+    no_shifting: bool,
+    /// Print the result as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Folder for plots and results.
+    #[arg(long, default_value = "out/cavity")]
+    out: PathBuf,
+    /// Do not draw the PNG plots.
+    #[arg(long)]
+    no_plot: bool,
 }
 
 #[derive(Args)]
@@ -113,6 +152,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
     match cli.command {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
+        Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
     }
 }
 
@@ -162,5 +202,84 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
             eprintln!("plot: {}", f.display());
         }
     }
+    Ok(())
+}
+
+fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
+    use ryushi::operators::{GradientModel, LaplacianModel};
+    use ryushi::validate::cavity::{CavityConfig, run_cavity};
+    let mut cfg = CavityConfig::new(args.re, args.nx);
+    cfg.laplacian = LaplacianModel::from_name(&args.laplacian).context("--laplacian")?;
+    cfg.gradient = GradientModel::from_name(&args.gradient).context("--gradient")?;
+    cfg.alpha = args.alpha;
+    cfg.cfl = args.cfl;
+    if args.no_shifting {
+        cfg.shifting = None;
+    }
+    if let Some(t) = args.max_time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--max-time {t}"),
+                "a positive time",
+            ))
+            .into());
+        }
+        cfg.max_time = t;
+    }
+    let mut last_print = 0.0;
+    let r = run_cavity(&cfg, &mut |s| {
+        if s.time - last_print >= 0.5 || s.step == 1 {
+            last_print = s.time;
+            eprintln!(
+                "step {:>6}  t = {:>7.3}  dt = {:.2e}  |u|max = {:.3}  KE = {:.5e}  max|div u| = {:.2e}  density error = {:.2e}  PPE {} its ({:.1e})",
+                s.step, s.time, s.dt, s.max_speed, s.kinetic_energy, s.max_divergence, s.density_error, s.ppe_iterations, s.ppe_residual
+            );
+        }
+    })
+    .context("validate cavity")?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&r).context("serialising the result")?
+        );
+    } else {
+        println!(
+            "lid-driven cavity, Re = {}, {} × {} fluid particles, Laplacian {}, gradient {}",
+            r.re, r.nx, r.nx, r.laplacian, r.gradient
+        );
+        println!("\nu/U on x = 0.5                     v/U on y = 0.5");
+        println!(
+            "{:>8} {:>9} {:>9} {:>9}   {:>8} {:>9} {:>9} {:>9}",
+            "y", "ours", "Ghia", "diff", "x", "ours", "Ghia", "diff"
+        );
+        for (u, v) in r.u_profile.iter().zip(&r.v_profile) {
+            println!(
+                "{:>8.4} {:>9.5} {:>9.5} {:>9.5}   {:>8.4} {:>9.5} {:>9.5} {:>9.5}",
+                u.s,
+                u.ours,
+                u.ghia,
+                u.ours - u.ghia,
+                v.s,
+                v.ours,
+                v.ghia,
+                v.ours - v.ghia
+            );
+        }
+        println!(
+            "\nerror over the 15 interior points (/U): u RMS {:.4}, max {:.4}; v RMS {:.4}, max {:.4}",
+            r.u_rms, r.u_max, r.v_rms, r.v_max
+        );
+        println!(
+            "{} steps to t = {:.2} ({}), {:.1} s wall, {} particles, {:.3e} particle-steps/s, {:.1} PPE iterations per step",
+            r.steps,
+            r.sim_time,
+            if r.steady { "steady" } else { "time limit" },
+            r.wall_s,
+            r.particles,
+            r.particle_steps_per_s,
+            r.mean_ppe_iterations
+        );
+    }
+    let _ = (&args.out, args.no_plot);
     Ok(())
 }

@@ -1,5 +1,7 @@
 //! Built-in verification and validation benchmarks: each builds its case, runs it, compares
 //! with an exact solution or published data, and reports a table, a JSON object and plots.
 
+pub mod cavity;
 pub mod functions;
 pub mod operators;
+pub mod reference;

@@ -1,0 +1,625 @@
+//! The stabilised incompressible SPH (ISPH) projection step (Cummins & Rudman 1999; Shao & Lo
+//! 2003; Asai, Aly, Sonoda & Sakai 2012, NOTES §1.3–1.4), on fluid and wall particles.
+//!
+//! Per step: neighbour graph → operator stencils → predictor u* = uⁿ + Δt (ν∇²uⁿ + g) →
+//! density ρ* at the predicted positions → pressure Poisson equation
+//! ∇²pⁿ⁺¹ = (ρ₀/Δt) ∇·u* + α (ρ₀ − ρ*)/Δt² (one sparse matrix from the Laplacian weights) →
+//! corrector uⁿ⁺¹ = u* − (Δt/ρ₀) ∇pⁿ⁺¹ → xⁿ⁺¹ = xⁿ + Δt (uⁿ + uⁿ⁺¹)/2 → Fickian shifting
+//! (Lind et al. 2012) with a Taylor correction of the velocity.
+//!
+//! Walls are layers of dummy particles with a prescribed velocity U_w. Their pressure is part of
+//! the same linear system: each wall row extrapolates the fluid pressure with Shepard weights
+//! plus the hydrostatic term of Adami, Hu & Adams (2012, Eq. 27),
+//! p_w = Σ_f W_wf [p_f + ρ₀ (g − a_w)·(x_w − x_f)] / Σ_f W_wf, so the wall pressure is implicit
+//! and consistent with the fluid pressure of the same step (no lag). In the viscous term the
+//! wall velocity is 2U_w − ũ_w, ũ_w the Shepard average of the fluid velocity (Adami et al.
+//! 2012, Eq. 23), which puts the no-slip condition on the wall surface rather than on the dummy
+//! particles.
+
+use crate::kernel::Kernel;
+use crate::linalg::{CsrMatrix, KrylovOptions, solve_bicgstab};
+use crate::neighbours::{NeighbourGraph, NeighbourSearch};
+use crate::operators::{Conditioning, GradientModel, LaplacianModel, Operators, StencilInput};
+use crate::scene::{ParticleKind, Particles};
+use crate::{Error, Result};
+use nalgebra::SVector;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Fickian particle shifting δr = −C h² ∇C_i, |δr| ≤ cap · h (Lind et al. 2012; lecture
+/// defaults C = 0.2, cap 0.2, NOTES §3.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shifting {
+    /// The coefficient C.
+    pub coefficient: f64,
+    /// Largest shift per step, in units of h.
+    pub cap: f64,
+}
+
+impl Default for Shifting {
+    fn default() -> Self {
+        Shifting {
+            coefficient: 0.2,
+            cap: 0.2,
+        }
+    }
+}
+
+/// Physical and numerical settings of the ISPH solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsphOptions<const D: usize> {
+    /// Reference density ρ₀ (kg/m³).
+    pub density: f64,
+    /// Kinematic viscosity ν (m²/s).
+    pub viscosity: f64,
+    /// Body force per unit mass g (m/s²).
+    pub gravity: SVector<f64, D>,
+    /// Relaxation α of the density-invariance term (0 = divergence-free only). Default 0.01.
+    pub alpha: f64,
+    /// Gradient model for ∇p and ∇·u*.
+    pub gradient: GradientModel,
+    /// Laplacian model for the PPE and the viscous term.
+    pub laplacian: LaplacianModel,
+    /// Fallback limits of the corrected operators.
+    pub conditioning: Conditioning,
+    /// Krylov tolerance and iteration limit of the PPE solve.
+    pub krylov: KrylovOptions,
+    /// Particle shifting; `None` for none.
+    pub shifting: Option<Shifting>,
+    /// CFL number C in Δt ≤ C h / |u|max.
+    pub cfl: f64,
+    /// Largest time step allowed (s).
+    pub max_dt: f64,
+}
+
+impl<const D: usize> Default for IsphOptions<D> {
+    fn default() -> Self {
+        IsphOptions {
+            density: 1000.0,
+            viscosity: 1e-6,
+            gravity: SVector::zeros(),
+            alpha: 0.01,
+            gradient: GradientModel::Corrected,
+            laplacian: LaplacianModel::SecondOrder,
+            conditioning: Conditioning::default(),
+            krylov: KrylovOptions::default(),
+            shifting: Some(Shifting::default()),
+            cfl: 0.2,
+            max_dt: f64::INFINITY,
+        }
+    }
+}
+
+/// Wall-clock seconds spent in each phase of a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour search.
+    pub neighbours: f64,
+    /// Operator weights.
+    pub operators: f64,
+    /// PPE assembly (right-hand side and matrix).
+    pub assembly: f64,
+    /// PPE solve.
+    pub solve: f64,
+    /// Everything else (predictor, corrector, shifting, diagnostics).
+    pub rest: f64,
+}
+
+impl PhaseTimes {
+    /// Sum of the phases.
+    pub fn total(&self) -> f64 {
+        self.neighbours + self.operators + self.assembly + self.solve + self.rest
+    }
+
+    /// Adds another step's times.
+    pub fn add(&mut self, o: &PhaseTimes) {
+        self.neighbours += o.neighbours;
+        self.operators += o.operators;
+        self.assembly += o.assembly;
+        self.solve += o.solve;
+        self.rest += o.rest;
+    }
+}
+
+/// Diagnostics of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Step number (1 for the first).
+    pub step: usize,
+    /// Time at the end of the step (s).
+    pub time: f64,
+    /// The step's Δt (s).
+    pub dt: f64,
+    /// Largest fluid speed (m/s).
+    pub max_speed: f64,
+    /// Kinetic energy of the fluid, ½ Σ m u² (J; per metre in 2D).
+    pub kinetic_energy: f64,
+    /// Largest |∇·u| of the fluid after the correction (1/s), on the step's operators.
+    pub max_divergence: f64,
+    /// Largest |ρ*/ρ₀ − 1| of the fluid at the predicted positions.
+    pub density_error: f64,
+    /// BiCGSTAB iterations of the PPE.
+    pub ppe_iterations: usize,
+    /// Relative residual reached by the PPE solve.
+    pub ppe_residual: f64,
+    /// Particles whose operators fell back to simpler ones.
+    pub fallbacks: usize,
+    /// Wall-clock time per phase.
+    pub phases: PhaseTimes,
+}
+
+/// Regularisation of the all-Neumann PPE: each fluid diagonal is made larger by this fraction,
+/// which removes the constant null space of an enclosed flow while changing ∇p by a relative
+/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30.
+const NULL_SPACE_SHIFT: f64 = 1e-8;
+
+/// An ISPH simulation: the particles, the time, and the buffers reused every step.
+#[derive(Debug)]
+pub struct Isph<const D: usize> {
+    /// The particles; for wall particles `velocity` is the prescribed wall velocity.
+    pub particles: Particles<D>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: usize,
+    options: IsphOptions<D>,
+    kernel: Kernel,
+    search: NeighbourSearch<D>,
+    graph: NeighbourGraph<D>,
+    matrix: CsrMatrix,
+    last_acceleration: f64,
+    wall_normal: Vec<SVector<f64, D>>,
+}
+
+impl<const D: usize> Isph<D> {
+    /// A solver for `particles` (fluid and wall kinds; volumes V_i = m_i/ρ₀ are taken from
+    /// their masses) with smoothing kernel `kernel`.
+    pub fn new(particles: Particles<D>, kernel: Kernel, options: IsphOptions<D>) -> Result<Self> {
+        for (name, v, ok) in [
+            ("density", options.density, options.density > 0.0),
+            ("viscosity", options.viscosity, options.viscosity >= 0.0),
+            ("alpha", options.alpha, options.alpha >= 0.0),
+            ("cfl", options.cfl, options.cfl > 0.0 && options.cfl <= 1.0),
+        ] {
+            if !(v.is_finite() && ok) {
+                return Err(Error::invalid(
+                    format!("ISPH {name} = {v}"),
+                    "a finite value in its physical range",
+                ));
+            }
+        }
+        options.conditioning.validate()?;
+        if let Some(k) = particles
+            .kind
+            .iter()
+            .position(|k| !matches!(k, ParticleKind::Fluid | ParticleKind::Wall))
+        {
+            return Err(Error::invalid(
+                format!("particle {k} of kind {:?}", particles.kind[k]),
+                "fluid or wall particles (rigid bodies and solids come with later solvers)",
+            ));
+        }
+        let search = NeighbourSearch::new(kernel.support_radius())?;
+        let graph = search.build(&particles.position)?;
+        let n = particles.len();
+        Ok(Isph {
+            particles,
+            time: 0.0,
+            steps: 0,
+            options,
+            kernel,
+            search,
+            graph,
+            matrix: CsrMatrix::with_columns(0),
+            last_acceleration: 0.0,
+            wall_normal: vec![SVector::zeros(); n],
+        })
+    }
+
+    /// The solver settings.
+    pub fn options(&self) -> &IsphOptions<D> {
+        &self.options
+    }
+
+    /// Sets the outward unit normal of the wall at each wall particle (zero for fluid
+    /// particles), used in the wall rows of the PPE; without normals the wall pressure is the
+    /// hydrostatic extrapolation of Adami et al. (2012).
+    pub fn set_wall_normals(&mut self, normals: Vec<SVector<f64, D>>) -> Result<()> {
+        if normals.len() != self.particles.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} wall normals for {} particles",
+                    normals.len(),
+                    self.particles.len()
+                ),
+                "one normal per particle",
+            ));
+        }
+        self.wall_normal = normals;
+        Ok(())
+    }
+
+    /// The solver settings, to change between steps.
+    pub fn options_mut(&mut self) -> &mut IsphOptions<D> {
+        &mut self.options
+    }
+
+    /// The neighbour graph of the last step.
+    pub fn graph(&self) -> &NeighbourGraph<D> {
+        &self.graph
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &Kernel {
+        &self.kernel
+    }
+
+    /// The time step the next step will take: Δt = min(C h/|u|max, 0.125 h²/ν,
+    /// 0.25 sqrt(h/|a|max), max_dt) (NOTES §1.7), |u|max over fluid and wall particles.
+    pub fn next_dt(&self) -> f64 {
+        let h = self.kernel.h();
+        let umax = self
+            .particles
+            .velocity
+            .par_iter()
+            .map(|u| u.norm())
+            .reduce(|| 0.0, f64::max);
+        let mut dt = self.options.max_dt;
+        if umax > 0.0 {
+            dt = dt.min(self.options.cfl * h / umax);
+        }
+        if self.options.viscosity > 0.0 {
+            dt = dt.min(0.125 * h * h / self.options.viscosity);
+        }
+        let amax = self.last_acceleration.max(self.options.gravity.norm());
+        if amax > 0.0 {
+            dt = dt.min(0.25 * (h / amax).sqrt());
+        }
+        dt
+    }
+
+    /// Advances one step. Errors when the PPE solve does not converge or a value becomes
+    /// non-finite (the error names the step and time; the particles keep the last good state).
+    pub fn step(&mut self) -> Result<StepReport> {
+        let mut phases = PhaseTimes::default();
+        let start = Instant::now();
+        let n = self.particles.len();
+        let opts = self.options.clone();
+        let rho0 = opts.density;
+        let dt = self.next_dt();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::invalid(
+                format!("time step {dt} at step {}", self.steps + 1),
+                "a positive finite time step (set max_dt when nothing moves)",
+            ));
+        }
+
+        let t = Instant::now();
+        self.search
+            .rebuild(&self.particles.position, &mut self.graph)?;
+        phases.neighbours = t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let volume: Vec<f64> = self.particles.mass.iter().map(|m| m / rho0).collect();
+        let graph = &self.graph;
+        let input = StencilInput::new(graph, &self.kernel, &volume)?;
+        let ops = Operators::build(&input, opts.gradient, opts.laplacian, &opts.conditioning);
+        phases.operators = t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let p = &self.particles;
+        let is_fluid: Vec<bool> = p.kind.iter().map(|k| *k == ParticleKind::Fluid).collect();
+        let kernel = &self.kernel;
+        // Viscous-term velocity: fluid as is, walls 2U_w − ũ_w (Adami et al. 2012, Eq. 23).
+        let u_visc: Vec<SVector<f64, D>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    return p.velocity[i];
+                }
+                let (mut sw, mut su) = (0.0, SVector::<f64, D>::zeros());
+                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                    if is_fluid[j as usize] {
+                        let w = kernel.w(d.norm());
+                        sw += w;
+                        su += p.velocity[j as usize] * w;
+                    }
+                }
+                if sw > 0.0 {
+                    p.velocity[i] * 2.0 - su / sw
+                } else {
+                    p.velocity[i]
+                }
+            })
+            .collect();
+        // Predictor.
+        let lap_u = vector_laplacian(&ops, graph, &u_visc);
+        let u_star: Vec<SVector<f64, D>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    p.velocity[i] + (lap_u[i] * opts.viscosity + opts.gravity) * dt
+                } else {
+                    p.velocity[i]
+                }
+            })
+            .collect();
+        // Density at the predicted positions, on this step's pairs (walls do not move).
+        let rho_star: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let move_i = if is_fluid[i] {
+                    u_star[i] * dt
+                } else {
+                    SVector::zeros()
+                };
+                let mut rho = p.mass[i] * kernel.w(0.0);
+                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                    let j = j as usize;
+                    let move_j = if is_fluid[j] {
+                        u_star[j] * dt
+                    } else {
+                        SVector::zeros()
+                    };
+                    rho += p.mass[j] * kernel.w((d + move_j - move_i).norm());
+                }
+                rho
+            })
+            .collect();
+        // Divergence of u*: the wall particles carry the Shepard average of the fluid's u*, so
+        // the field has no jump at the wall; the wall condition enters through the wall rows.
+        let u_div: Vec<SVector<f64, D>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    return u_star[i];
+                }
+                let (mut sw, mut su) = (0.0, SVector::<f64, D>::zeros());
+                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                    if is_fluid[j as usize] {
+                        let w = kernel.w(d.norm());
+                        sw += w;
+                        su += u_star[j as usize] * w;
+                    }
+                }
+                if sw > 0.0 { su / sw } else { u_star[i] }
+            })
+            .collect();
+        let div_star = ops.gradient.divergence(graph, &u_div);
+        phases.rest += t.elapsed().as_secs_f64();
+
+        // Pressure Poisson system: fluid rows from the Laplacian weights, wall rows extrapolate.
+        let t = Instant::now();
+        let rhs: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    rho0 / dt * div_star[i] + opts.alpha * (rho0 - rho_star[i]) / (dt * dt)
+                } else {
+                    // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
+                    // from each fluid neighbour f to the wall particle along the normal:
+                    // p_w − p_f = (ρ₀/Δt) ((u*_f − U_w)·n) ((x_w − x_f)·n). Without a normal,
+                    // the hydrostatic extrapolation of Adami et al. (2012): ρ₀ g·(x_w − x_f).
+                    let nw = self.wall_normal[i];
+                    let (mut sw, mut s) = (0.0, 0.0);
+                    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                        let j = j as usize;
+                        if is_fluid[j] {
+                            let w = kernel.w(d.norm());
+                            sw += w;
+                            s += w * if nw.norm_squared() == 0.0 {
+                                opts.gravity.dot(&(-d))
+                            } else {
+                                (u_star[j] - p.velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
+                            };
+                        }
+                    }
+                    if sw > 0.0 { rho0 * s / sw } else { 0.0 }
+                }
+            })
+            .collect();
+        self.matrix.clear(n);
+        for i in 0..n {
+            let nb = graph.neighbours_of(i);
+            let disp = graph.displacements_of(i);
+            if is_fluid[i] {
+                let c = &ops.laplacian.weights[graph.pair_range(i)];
+                let sum: f64 = c.iter().sum();
+                let diag = -sum * (1.0 + NULL_SPACE_SHIFT);
+                self.matrix.push_row(
+                    std::iter::once((i, diag))
+                        .chain(nb.iter().zip(c).map(|(&j, &w)| (j as usize, w))),
+                );
+            } else {
+                let fluid_weight: f64 = nb
+                    .iter()
+                    .zip(disp)
+                    .filter(|(j, _)| is_fluid[**j as usize])
+                    .map(|(_, d)| kernel.w(d.norm()))
+                    .sum();
+                let all_weight: f64 = disp.iter().map(|d| kernel.w(d.norm())).sum();
+                let (use_all, total) = if fluid_weight > 0.0 {
+                    (false, fluid_weight)
+                } else {
+                    (true, all_weight)
+                };
+                let entries = nb
+                    .iter()
+                    .zip(disp)
+                    .filter(|(j, _)| use_all || is_fluid[**j as usize])
+                    .map(|(&j, d)| (j as usize, -kernel.w(d.norm()) / total));
+                if total > 0.0 {
+                    self.matrix
+                        .push_row(std::iter::once((i, 1.0)).chain(entries));
+                } else {
+                    self.matrix.push_row([(i, 1.0)]);
+                }
+            }
+        }
+        phases.assembly = t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let mut pressure = self.particles.pressure.clone();
+        let info = solve_bicgstab(&self.matrix, &rhs, &mut pressure, &opts.krylov).map_err(
+            |e| match e {
+                Error::NoConvergence { .. } => Error::StepFailed {
+                    step: self.steps + 1,
+                    time: self.time + dt,
+                    message: format!("pressure Poisson equation: {e}"),
+                },
+                other => other,
+            },
+        )?;
+        phases.solve = t.elapsed().as_secs_f64();
+
+        // Corrector, positions, shifting, diagnostics.
+        let t = Instant::now();
+        let grad_p = ops.gradient.apply(graph, &pressure);
+        let u_new: Vec<SVector<f64, D>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    u_star[i] - grad_p[i] * (dt / rho0)
+                } else {
+                    p.velocity[i]
+                }
+            })
+            .collect();
+        let moved: Vec<SVector<f64, D>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if is_fluid[i] {
+                    (p.velocity[i] + u_new[i]) * (0.5 * dt)
+                } else {
+                    SVector::zeros()
+                }
+            })
+            .collect();
+        let (shift, u_new) = match opts.shifting {
+            Some(s) => {
+                let shift = fickian_shift(graph, kernel, &volume, &is_fluid, &moved, s);
+                // Taylor correction u(x + δr) ≈ u + (∇u) δr with the step's gradient stencil.
+                let grads: Vec<Vec<SVector<f64, D>>> = (0..D)
+                    .map(|k| {
+                        let comp: Vec<f64> = u_new.iter().map(|u| u[k]).collect();
+                        ops.gradient.apply(graph, &comp)
+                    })
+                    .collect();
+                let corrected = (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        let mut u = u_new[i];
+                        if is_fluid[i] {
+                            for k in 0..D {
+                                u[k] += grads[k][i].dot(&shift[i]);
+                            }
+                        }
+                        u
+                    })
+                    .collect::<Vec<_>>();
+                (shift, corrected)
+            }
+            None => (vec![SVector::zeros(); n], u_new),
+        };
+        let div_new = ops.gradient.divergence(graph, &u_new);
+        let mut max_speed: f64 = 0.0;
+        let mut ke = 0.0;
+        let mut max_div: f64 = 0.0;
+        let mut rho_err: f64 = 0.0;
+        let mut max_acc: f64 = 0.0;
+        for i in (0..n).filter(|&i| is_fluid[i]) {
+            let s = u_new[i].norm();
+            if !(s.is_finite() && pressure[i].is_finite()) {
+                return Err(Error::StepFailed {
+                    step: self.steps + 1,
+                    time: self.time + dt,
+                    message: format!(
+                        "non-finite velocity or pressure at particle {i} (x = {:?})",
+                        p.position[i].as_slice()
+                    ),
+                });
+            }
+            max_speed = max_speed.max(s);
+            ke += 0.5 * p.mass[i] * s * s;
+            max_div = max_div.max(div_new[i].abs());
+            rho_err = rho_err.max((rho_star[i] / rho0 - 1.0).abs());
+            max_acc = max_acc.max(((u_new[i] - p.velocity[i]) / dt).norm());
+        }
+        let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());
+        for i in 0..n {
+            if is_fluid[i] {
+                self.particles.position[i] += moved[i] + shift[i];
+                self.particles.velocity[i] = u_new[i];
+            }
+        }
+        self.particles.pressure = pressure;
+        for (rho, &r) in self.particles.density.iter_mut().zip(&rho_star) {
+            *rho = r;
+        }
+        self.last_acceleration = max_acc;
+        self.time += dt;
+        self.steps += 1;
+        phases.rest += t.elapsed().as_secs_f64();
+        let _ = start;
+        Ok(StepReport {
+            step: self.steps,
+            time: self.time,
+            dt,
+            max_speed,
+            kinetic_energy: ke,
+            max_divergence: max_div,
+            density_error: rho_err,
+            ppe_iterations: info.iterations,
+            ppe_residual: info.relative_residual,
+            fallbacks,
+            phases,
+        })
+    }
+}
+
+/// Component-wise Laplacian of a vector field with the step's Laplacian stencil.
+fn vector_laplacian<const D: usize>(
+    ops: &Operators<D>,
+    graph: &NeighbourGraph<D>,
+    u: &[SVector<f64, D>],
+) -> Vec<SVector<f64, D>> {
+    graph.par_map_rows(&ops.laplacian.weights, |i, nb, w| {
+        nb.iter().zip(w).fold(SVector::zeros(), |acc, (&j, c)| {
+            acc + (u[j as usize] - u[i]) * *c
+        })
+    })
+}
+
+/// Fickian shift of the fluid particles, δr_i = −C h² ∇C_i with ∇C_i = Σ_j V_j ∇_iW_ij evaluated
+/// at the moved positions (pairs of this step, displacements updated by the motion), each
+/// shift capped at cap·h (Lind et al. 2012, Eq. 12; NOTES §3.2).
+fn fickian_shift<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    volume: &[f64],
+    is_fluid: &[bool],
+    moved: &[SVector<f64, D>],
+    s: Shifting,
+) -> Vec<SVector<f64, D>> {
+    let h = kernel.h();
+    let cap = s.cap * h;
+    (0..graph.len())
+        .into_par_iter()
+        .map(|i| {
+            if !is_fluid[i] {
+                return SVector::zeros();
+            }
+            let mut grad_c = SVector::<f64, D>::zeros();
+            for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                let dn = d + moved[j as usize] - moved[i];
+                grad_c += kernel.gradient(&(-dn), dn.norm()) * volume[j as usize];
+            }
+            let mut dr = grad_c * (-s.coefficient * h * h);
+            let len = dr.norm();
+            if len > cap {
+                dr *= cap / len;
+            }
+            dr
+        })
+        .collect()
+}

@@ -1,0 +1,337 @@
+//! The lid-driven cavity against Ghia, Ghia & Shin (1982): unit square, lid speed U = 1,
+//! Re = U L / ν, run to a steady state, centreline velocity profiles compared at Ghia's points.
+
+use super::reference::{GHIA_U, GHIA_V, Table};
+use crate::boundary::box_walls;
+use crate::fluid::{Isph, IsphOptions, PhaseTimes, Shifting, StepReport};
+use crate::kernel::{Kernel, KernelKind};
+use crate::linalg::KrylovOptions;
+use crate::operators::{GradientModel, LaplacianModel};
+use crate::scene::{ParticleKind, Particles, lattice_points};
+use crate::{Error, Result};
+use nalgebra::{Matrix3, SVector, Vector3};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Reynolds numbers with reference data in Ghia et al. (1982).
+pub const GHIA_RE: [u32; 7] = [100, 400, 1000, 3200, 5000, 7500, 10000];
+
+/// Settings of one cavity run.
+#[derive(Debug, Clone)]
+pub struct CavityConfig {
+    /// Reynolds number U L / ν (one of [`GHIA_RE`]).
+    pub re: u32,
+    /// Fluid particles per side.
+    pub nx: usize,
+    /// Laplacian model (PPE and viscous term).
+    pub laplacian: LaplacianModel,
+    /// Gradient model (∇p, ∇·u*).
+    pub gradient: GradientModel,
+    /// Kernel and h/Δx.
+    pub kernel: KernelKind,
+    /// h/Δx.
+    pub h_over_dx: f64,
+    /// Density-invariance relaxation α.
+    pub alpha: f64,
+    /// CFL number.
+    pub cfl: f64,
+    /// Stop at this time even if not steady.
+    pub max_time: f64,
+    /// Steady when the kinetic energy changes by less than this, relative, per unit time.
+    pub steady_tolerance: f64,
+    /// PPE solve settings.
+    pub krylov: KrylovOptions,
+    /// Particle shifting.
+    pub shifting: Option<Shifting>,
+}
+
+impl CavityConfig {
+    /// The default settings for a Reynolds number and resolution: Wendland C2, h = 1.5Δx,
+    /// 2nd-order Laplacian and corrected gradient, α = 0.01, CFL 0.2, shifting on, and a time
+    /// limit long enough for the flow to settle (30 at Re = 100, 60 at 400, 100 above).
+    pub fn new(re: u32, nx: usize) -> Self {
+        CavityConfig {
+            re,
+            nx,
+            laplacian: LaplacianModel::SecondOrder,
+            gradient: GradientModel::Corrected,
+            kernel: KernelKind::WendlandC2,
+            h_over_dx: 1.5,
+            alpha: 0.01,
+            cfl: 0.2,
+            max_time: match re {
+                0..=100 => 30.0,
+                101..=400 => 60.0,
+                _ => 100.0,
+            },
+            steady_tolerance: 1e-6,
+            krylov: KrylovOptions {
+                relative_tolerance: 1e-8,
+                max_iterations: 5000,
+            },
+            shifting: Some(Shifting::default()),
+        }
+    }
+}
+
+/// One centreline point: position along the line, our value, Ghia's value.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ProfilePoint {
+    /// y (for u on x = 0.5) or x (for v on y = 0.5).
+    pub s: f64,
+    /// Our velocity component / U.
+    pub ours: f64,
+    /// Ghia et al. (1982).
+    pub ghia: f64,
+}
+
+/// Result of a cavity run.
+#[derive(Debug, Clone, Serialize)]
+pub struct CavityResult {
+    /// Always `"cavity"`.
+    pub benchmark: &'static str,
+    /// Reynolds number.
+    pub re: u32,
+    /// Fluid particles per side.
+    pub nx: usize,
+    /// Laplacian model name.
+    pub laplacian: &'static str,
+    /// Gradient model name.
+    pub gradient: &'static str,
+    /// RMS of (ours − Ghia)/U for u on x = 0.5 over the 15 interior points.
+    pub u_rms: f64,
+    /// Largest |ours − Ghia|/U for u.
+    pub u_max: f64,
+    /// RMS for v on y = 0.5.
+    pub v_rms: f64,
+    /// Largest for v.
+    pub v_max: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time.
+    pub sim_time: f64,
+    /// Whether the steady criterion was met before the time limit.
+    pub steady: bool,
+    /// Wall-clock seconds of the time loop.
+    pub wall_s: f64,
+    /// Particles (fluid and wall).
+    pub particles: usize,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Particles × steps / wall seconds.
+    pub particle_steps_per_s: f64,
+    /// Mean BiCGSTAB iterations per step.
+    pub mean_ppe_iterations: f64,
+    /// Wall seconds per phase, summed over the run.
+    #[serde(skip)]
+    pub phases: PhaseTimes,
+    /// u on x = 0.5.
+    pub u_profile: Vec<ProfilePoint>,
+    /// v on y = 0.5.
+    pub v_profile: Vec<ProfilePoint>,
+}
+
+/// Fluid particles on the lattice (i + ½)Δx of the unit square, three-or-more layers of wall
+/// particles around it (enough for a full support), the lid (the top wall above 0 < x < 1)
+/// moving at U = 1; ρ₀ = 1, ν = 1/Re.
+pub fn build_cavity(cfg: &CavityConfig) -> Result<Isph<2>> {
+    if !GHIA_RE.contains(&cfg.re) {
+        return Err(Error::invalid(
+            format!("--re {}", cfg.re),
+            format!("one of Ghia's {GHIA_RE:?}"),
+        ));
+    }
+    if !(10..=2000).contains(&cfg.nx) {
+        return Err(Error::invalid(
+            format!("--nx {}", cfg.nx),
+            "10 to 2000 particles per side",
+        ));
+    }
+    let dx = 1.0 / cfg.nx as f64;
+    let kernel = Kernel::new(cfg.kernel, cfg.h_over_dx * dx, 2)?;
+    let layers = (kernel.support_radius() / dx).ceil() as usize;
+    let mut particles = Particles::<2>::new();
+    for x in lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [cfg.nx, cfg.nx]) {
+        particles.push(x, ParticleKind::Fluid, dx * dx, 1.0);
+    }
+    let mut normals = vec![SVector::<f64, 2>::zeros(); particles.len()];
+    for w in box_walls::<2>(SVector::zeros(), SVector::from([1.0, 1.0]), dx, layers) {
+        let i = particles.push(w.position, ParticleKind::Wall, dx * dx, 1.0);
+        // The lid spans 0 < x < 1; the corner blocks belong to the fixed side walls.
+        if w.face == (1, true) && w.position[0] > 0.0 && w.position[0] < 1.0 {
+            particles.velocity[i] = SVector::from([1.0, 0.0]);
+        }
+        normals.push(w.normal);
+    }
+    let options = IsphOptions {
+        density: 1.0,
+        viscosity: 1.0 / cfg.re as f64,
+        gravity: SVector::zeros(),
+        alpha: cfg.alpha,
+        gradient: cfg.gradient,
+        laplacian: cfg.laplacian,
+        krylov: cfg.krylov,
+        shifting: cfg.shifting,
+        cfl: cfg.cfl,
+        ..IsphOptions::default()
+    };
+    let mut sim = Isph::new(particles, kernel, options)?;
+    sim.set_wall_normals(normals)?;
+    Ok(sim)
+}
+
+/// Velocity at `points` by a kernel-weighted linear least-squares fit to the fluid particles
+/// within one support radius (exact for linear fields, also next to a wall).
+pub fn sample_velocity(sim: &Isph<2>, points: &[SVector<f64, 2>]) -> Vec<SVector<f64, 2>> {
+    let p = &sim.particles;
+    let k = sim.kernel();
+    let r = k.support_radius();
+    points
+        .iter()
+        .map(|x0| {
+            let mut m = Matrix3::<f64>::zeros();
+            let mut b = [Vector3::<f64>::zeros(); 2];
+            for i in 0..p.len() {
+                if p.kind[i] != ParticleKind::Fluid {
+                    continue;
+                }
+                let d = p.position[i] - x0;
+                let dist = d.norm();
+                if dist >= r {
+                    continue;
+                }
+                let w = k.w(dist) * p.mass[i];
+                let a = Vector3::new(1.0, d[0] / r, d[1] / r);
+                m += a * a.transpose() * w;
+                for (c, bc) in b.iter_mut().enumerate() {
+                    *bc += a * (w * p.velocity[i][c]);
+                }
+            }
+            match m.try_inverse() {
+                Some(inv) => SVector::from([(inv * b[0])[0], (inv * b[1])[0]]),
+                None => SVector::from([f64::NAN, f64::NAN]),
+            }
+        })
+        .collect()
+}
+
+fn ghia_column(text: &str, origin: &str, re: u32) -> Result<(Vec<f64>, Vec<f64>)> {
+    let t = Table::parse(text, origin)?;
+    let s = t.rows.iter().map(|r| r[0]).collect();
+    let v = t.column(&format!("Re{re}")).ok_or_else(|| {
+        Error::invalid(
+            format!("Re = {re} in {origin}"),
+            "a Reynolds number with a column",
+        )
+    })?;
+    Ok((s, v))
+}
+
+/// Errors against Ghia over the interior points (walls excluded): (RMS, max).
+fn errors(profile: &[ProfilePoint]) -> (f64, f64) {
+    let inner: Vec<f64> = profile
+        .iter()
+        .filter(|p| p.s > 0.0 && p.s < 1.0)
+        .map(|p| p.ours - p.ghia)
+        .collect();
+    let rms = (inner.iter().map(|e| e * e).sum::<f64>() / inner.len() as f64).sqrt();
+    (rms, inner.iter().fold(0.0, |m, e| m.max(e.abs())))
+}
+
+/// Compares the current state of a cavity simulation with Ghia et al. (1982).
+pub fn compare_with_ghia(sim: &Isph<2>, re: u32) -> Result<(Vec<ProfilePoint>, Vec<ProfilePoint>)> {
+    let (ys, ug) = ghia_column(GHIA_U, "ghia1982_u_vertical_centerline.csv", re)?;
+    let (xs, vg) = ghia_column(GHIA_V, "ghia1982_v_horizontal_centerline.csv", re)?;
+    let up: Vec<SVector<f64, 2>> = ys.iter().map(|&y| SVector::from([0.5, y])).collect();
+    let vp: Vec<SVector<f64, 2>> = xs.iter().map(|&x| SVector::from([x, 0.5])).collect();
+    let us = sample_velocity(sim, &up);
+    let vs = sample_velocity(sim, &vp);
+    let u = ys
+        .iter()
+        .zip(&ug)
+        .zip(&us)
+        .map(|((&s, &g), o)| ProfilePoint {
+            s,
+            ours: if s >= 1.0 {
+                1.0
+            } else if s <= 0.0 {
+                0.0
+            } else {
+                o[0]
+            },
+            ghia: g,
+        })
+        .collect();
+    let v = xs
+        .iter()
+        .zip(&vg)
+        .zip(&vs)
+        .map(|((&s, &g), o)| ProfilePoint {
+            s,
+            ours: if s <= 0.0 || s >= 1.0 { 0.0 } else { o[1] },
+            ghia: g,
+        })
+        .collect();
+    Ok((u, v))
+}
+
+/// Runs the cavity to a steady state (or the time limit) and compares with Ghia.
+/// `progress` sees every step's report.
+pub fn run_cavity(
+    cfg: &CavityConfig,
+    progress: &mut dyn FnMut(&StepReport),
+) -> Result<CavityResult> {
+    let mut sim = build_cavity(cfg)?;
+    let start = Instant::now();
+    let mut phases = PhaseTimes::default();
+    let mut iterations = 0usize;
+    let check_every = 0.5;
+    let mut next_check = check_every;
+    let mut last_ke: Option<f64> = None;
+    let mut steady = false;
+    while sim.time < cfg.max_time {
+        let r = sim.step()?;
+        phases.add(&r.phases);
+        iterations += r.ppe_iterations;
+        progress(&r);
+        if sim.time >= next_check {
+            if let Some(prev) = last_ke {
+                let rate =
+                    (r.kinetic_energy - prev).abs() / (r.kinetic_energy.max(1e-300) * check_every);
+                if rate < cfg.steady_tolerance {
+                    steady = true;
+                    break;
+                }
+            }
+            last_ke = Some(r.kinetic_energy);
+            next_check += check_every;
+        }
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let (u_profile, v_profile) = compare_with_ghia(&sim, cfg.re)?;
+    let (u_rms, u_max) = errors(&u_profile);
+    let (v_rms, v_max) = errors(&v_profile);
+    let n = sim.particles.len();
+    Ok(CavityResult {
+        benchmark: "cavity",
+        re: cfg.re,
+        nx: cfg.nx,
+        laplacian: cfg.laplacian.name(),
+        gradient: cfg.gradient.name(),
+        u_rms,
+        u_max,
+        v_rms,
+        v_max,
+        steps: sim.steps,
+        sim_time: sim.time,
+        steady,
+        wall_s,
+        particles: n,
+        fluid_particles: cfg.nx * cfg.nx,
+        particle_steps_per_s: n as f64 * sim.steps as f64 / wall_s,
+        mean_ppe_iterations: iterations as f64 / sim.steps.max(1) as f64,
+        phases,
+        u_profile,
+        v_profile,
+    })
+}
