@@ -62,6 +62,12 @@ struct CavityArgs {
     /// CFL number.
     #[arg(long, default_value_t = 0.2)]
     cfl: f64,
+    /// Relative-residual tolerance of the PPE solve.
+    #[arg(long, default_value_t = 1e-8)]
+    tolerance: f64,
+    /// Preconditioner of the PPE solve: jacobi or amg.
+    #[arg(long, default_value = "amg")]
+    preconditioner: String,
     /// Turn particle shifting off.
     #[arg(long)]
     no_shifting: bool,
@@ -213,6 +219,25 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
     cfg.gradient = GradientModel::from_name(&args.gradient).context("--gradient")?;
     cfg.alpha = args.alpha;
     cfg.cfl = args.cfl;
+    if !(args.tolerance.is_finite() && args.tolerance > 0.0 && args.tolerance < 1.0) {
+        return Err(anyhow::Error::new(ryushi::Error::invalid(
+            format!("--tolerance {}", args.tolerance),
+            "a relative residual in (0, 1)",
+        ))
+        .into());
+    }
+    cfg.krylov.relative_tolerance = args.tolerance;
+    cfg.krylov.preconditioner = match args.preconditioner.as_str() {
+        "jacobi" => ryushi::linalg::Preconditioner::Jacobi,
+        "amg" => ryushi::linalg::Preconditioner::Amg,
+        other => {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--preconditioner {other}"),
+                "jacobi or amg",
+            ))
+            .into());
+        }
+    };
     if args.no_shifting {
         cfg.shifting = None;
     }
@@ -280,6 +305,15 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
             r.mean_ppe_iterations
         );
     }
+    let ph = &r.phases;
+    eprintln!(
+        "phases: neighbours {:.1} %, operators {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} %",
+        100.0 * ph.neighbours / r.wall_s,
+        100.0 * ph.operators / r.wall_s,
+        100.0 * ph.assembly / r.wall_s,
+        100.0 * ph.solve / r.wall_s,
+        100.0 * ph.rest / r.wall_s
+    );
     let _ = (&args.out, args.no_plot);
     Ok(())
 }

@@ -249,6 +249,12 @@ impl<const D: usize> Isph<D> {
         &self.graph
     }
 
+    /// The pressure Poisson matrix of the last step (fluid rows, then wall rows, in particle
+    /// order).
+    pub fn ppe_matrix(&self) -> &CsrMatrix {
+        &self.matrix
+    }
+
     /// The kernel.
     pub fn kernel(&self) -> &Kernel {
         &self.kernel

@@ -2,16 +2,27 @@
 //! system, via faer's `matrix_free::bicgstab` run sequentially over our parallel CSR product, so
 //! that the iterates are bitwise the same for any thread count.
 
-use super::CsrMatrix;
+use super::{Amg, CsrMatrix};
 use crate::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::matrix_free::bicgstab::{BicgError, BicgParams, bicgstab, bicgstab_scratch};
-use faer::matrix_free::{IdentityPrecond, InitialGuessStatus};
+use faer::matrix_free::{IdentityPrecond, InitialGuessStatus, Precond};
 use faer::{Col, Mat, Par};
 
-/// Stopping rule of the Krylov solve.
+/// Preconditioner of the Krylov solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preconditioner {
+    /// The inverse diagonal.
+    Jacobi,
+    /// One aggregation-AMG V-cycle ([`super::Amg`]), rebuilt for every matrix.
+    Amg,
+}
+
+/// Stopping rule and preconditioner of the Krylov solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KrylovOptions {
+    /// The preconditioner.
+    pub preconditioner: Preconditioner,
     /// Stop when ‖b − A x‖₂ ≤ `relative_tolerance` · ‖b‖₂.
     pub relative_tolerance: f64,
     /// Give up (an error) after this many iterations.
@@ -21,6 +32,7 @@ pub struct KrylovOptions {
 impl Default for KrylovOptions {
     fn default() -> Self {
         KrylovOptions {
+            preconditioner: Preconditioner::Amg,
             relative_tolerance: 1e-8,
             max_iterations: 2000,
         }
@@ -36,7 +48,8 @@ pub struct SolveInfo {
     pub relative_residual: f64,
 }
 
-/// Solves A x = b with BiCGSTAB, left-preconditioned by the inverse diagonal of A (Jacobi),
+/// Solves A x = b with BiCGSTAB preconditioned by the inverse diagonal of A (Jacobi) or an
+/// aggregation-AMG V-cycle,
 /// starting from the `x` passed in (warm start) and overwriting it with the solution.
 ///
 /// Errors when a diagonal entry is zero or not finite, or when the residual has not reached the
@@ -67,8 +80,23 @@ pub fn solve_bicgstab(
             "a non-zero finite diagonal (Jacobi preconditioner)",
         ));
     }
-    let inv_diag: Col<f64> = Col::from_fn(n, |i| 1.0 / diag[i]);
-    let precond = inv_diag.as_diagonal();
+    match options.preconditioner {
+        Preconditioner::Jacobi => {
+            let inv_diag: Col<f64> = Col::from_fn(n, |i| 1.0 / diag[i]);
+            run_bicgstab(a, b, x, options, inv_diag.as_diagonal())
+        }
+        Preconditioner::Amg => run_bicgstab(a, b, x, options, &Amg::new(a)),
+    }
+}
+
+fn run_bicgstab(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    options: &KrylovOptions,
+    precond: impl Precond<f64> + Copy,
+) -> Result<SolveInfo> {
+    let n = a.nrows();
     let rhs = Mat::from_fn(n, 1, |i, _| b[i]);
     let mut sol = Mat::from_fn(n, 1, |i, _| x[i]);
     let params = BicgParams {
@@ -153,6 +181,7 @@ mod tests {
             let opts = KrylovOptions {
                 relative_tolerance: 1e-10,
                 max_iterations: 1000,
+                ..Default::default()
             };
             let info = solve_bicgstab(&a, &b, &mut x, &opts).unwrap();
             let mut r = vec![0.0; a.nrows()];
@@ -176,6 +205,38 @@ mod tests {
     }
 
     #[test]
+    fn amg_preconditioning_needs_a_quarter_of_the_jacobi_iterations_or_fewer() {
+        let iterations = |m: usize, pc: Preconditioner| {
+            let a = poisson(m, 0.2);
+            let exact: Vec<f64> = (0..a.nrows()).map(|k| ((k as f64) * 0.011).sin()).collect();
+            let mut b = vec![0.0; a.nrows()];
+            a.mul_vec(&exact, &mut b);
+            let mut x = vec![0.0; a.nrows()];
+            let opts = KrylovOptions {
+                relative_tolerance: 1e-8,
+                max_iterations: 5000,
+                preconditioner: pc,
+            };
+            solve_bicgstab(&a, &b, &mut x, &opts).unwrap().iterations
+        };
+        let (j50, j100) = (
+            iterations(50, Preconditioner::Jacobi),
+            iterations(100, Preconditioner::Jacobi),
+        );
+        let (a50, a100) = (
+            iterations(50, Preconditioner::Amg),
+            iterations(100, Preconditioner::Amg),
+        );
+        // One V-cycle per iteration cuts the iterations several-fold at both sizes (plain
+        // aggregation is not fully scalable: both counts still grow with the grid).
+        assert!(a50 * 4 < j50, "AMG {a50} vs Jacobi {j50} iterations at 50²");
+        assert!(
+            a100 * 4 < j100,
+            "AMG {a100} vs Jacobi {j100} iterations at 100²"
+        );
+    }
+
+    #[test]
     fn warm_start_from_the_solution_needs_no_iterations() {
         let a = poisson(20, 0.1);
         let exact: Vec<f64> = (0..a.nrows()).map(|k| (k % 7) as f64).collect();
@@ -194,6 +255,7 @@ mod tests {
         let opts = KrylovOptions {
             relative_tolerance: 1e-12,
             max_iterations: 3,
+            preconditioner: Preconditioner::Jacobi,
         };
         let e = solve_bicgstab(&a, &b, &mut x, &opts).unwrap_err();
         let msg = e.to_string();

@@ -72,6 +72,11 @@ impl CsrMatrix {
             .zip(self.values[r].iter().copied())
     }
 
+    /// All entries as (row, column, value) triplets, row by row.
+    pub fn triplets(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.nrows()).flat_map(move |i| self.row(i).map(move |(c, v)| (i, c, v)))
+    }
+
     /// The diagonal entries (sum of the entries in column i of row i; 0 where none).
     pub fn diagonal(&self) -> Vec<f64> {
         (0..self.nrows())

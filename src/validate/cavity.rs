@@ -68,6 +68,7 @@ impl CavityConfig {
             krylov: KrylovOptions {
                 relative_tolerance: 1e-8,
                 max_iterations: 5000,
+                ..KrylovOptions::default()
             },
             shifting: Some(Shifting::default()),
         }
