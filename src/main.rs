@@ -213,7 +213,7 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
 
 fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
     use ryushi::operators::{GradientModel, LaplacianModel};
-    use ryushi::validate::cavity::{CavityConfig, run_cavity};
+    use ryushi::validate::cavity::{CavityConfig, plot_cavity, run_cavity_with_state};
     let mut cfg = CavityConfig::new(args.re, args.nx);
     cfg.laplacian = LaplacianModel::from_name(&args.laplacian).context("--laplacian")?;
     cfg.gradient = GradientModel::from_name(&args.gradient).context("--gradient")?;
@@ -252,7 +252,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
         cfg.max_time = t;
     }
     let mut last_print = 0.0;
-    let r = run_cavity(&cfg, &mut |s| {
+    let (r, sim) = run_cavity_with_state(&cfg, &mut |s| {
         if s.time - last_print >= 0.5 || s.step == 1 {
             last_print = s.time;
             eprintln!(
@@ -314,6 +314,16 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
         100.0 * ph.solve / r.wall_s,
         100.0 * ph.rest / r.wall_s
     );
-    let _ = (&args.out, args.no_plot);
+    if !args.no_plot {
+        std::fs::create_dir_all(&args.out)
+            .map_err(|source| ryushi::Error::Io {
+                path: args.out.clone(),
+                source,
+            })
+            .context("creating the output folder")?;
+        for f in plot_cavity(&sim, &r, &args.out).context("drawing the cavity plots")? {
+            eprintln!("plot: {}", f.display());
+        }
+    }
     Ok(())
 }

@@ -236,3 +236,187 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// One panel with linear axes: lines (`dashed` = false) or markers only (`dashed` = true is
+/// drawn as markers without a line, for reference data).
+#[derive(Debug, Clone)]
+pub struct LinearPanel {
+    /// Panel caption.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Data series.
+    pub series: Vec<Series>,
+}
+
+/// Draws `panels` side by side with linear axes into a PNG.
+pub fn draw_linear(path: &Path, panels: &[LinearPanel], width: u32, height: u32) -> Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+    let areas = root.split_evenly((1, panels.len().max(1)));
+    for (panel, area) in panels.iter().zip(&areas) {
+        let pts: Vec<(f64, f64)> = panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let (x0, x1) = pts
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (y0, y1) = pts
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (mx, my) = (0.05 * (x1 - x0).max(1e-12), 0.05 * (y1 - y0).max(1e-12));
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d((x0 - mx)..(x1 + mx), (y0 - my)..(y1 + my))
+            .map_err(|e| plot_error(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc(panel.x_label.as_str())
+            .y_desc(panel.y_label.as_str())
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        for s in &panel.series {
+            let color = RGBColor(s.color.0, s.color.1, s.color.2);
+            let data: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            let marker = s.marker;
+            if s.dashed {
+                chart
+                    .draw_series(
+                        data.iter()
+                            .map(|&p| EmptyElement::at(p) + marker_element(marker, color)),
+                    )
+                    .map_err(|e| plot_error(path, e))?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x + 10, y)) + marker_element(marker, color)
+                    });
+            } else {
+                chart
+                    .draw_series(LineSeries::new(data, color.stroke_width(2)))
+                    .map_err(|e| plot_error(path, e))?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+    }
+    root.present().map_err(|e| plot_error(path, e))
+}
+
+/// An arrow from a point, in data units: ((x, y), (dx, dy)).
+pub type Arrow = ((f64, f64), (f64, f64));
+
+/// A 2D particle field to draw: squares of side `size` (data units) at `points`, coloured by
+/// `value` on a blue–white–red scale over `range`, with `arrows` on top.
+#[derive(Debug, Clone)]
+pub struct ParticleField<'a> {
+    /// Caption.
+    pub title: &'a str,
+    /// Particle positions.
+    pub points: &'a [(f64, f64)],
+    /// One value per particle.
+    pub value: &'a [f64],
+    /// Values mapped to blue and red.
+    pub range: (f64, f64),
+    /// Square side in data units.
+    pub size: f64,
+    /// Arrows drawn over the particles.
+    pub arrows: &'a [Arrow],
+}
+
+/// Draws `field` into a PNG of about `pixels` × `pixels`.
+pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> Result<()> {
+    let ParticleField {
+        title,
+        points,
+        value,
+        range,
+        size,
+        arrows,
+    } = *field;
+    register_font();
+    let root = BitMapBackend::new(path, (pixels, pixels + 40)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+    let (x0, x1) = points
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = points
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(x0 - size..x1 + size, y0 - size..y1 + size)
+        .map_err(|e| plot_error(path, e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| plot_error(path, e))?;
+    let span = (range.1 - range.0).max(1e-300);
+    chart
+        .draw_series(points.iter().zip(value).map(|(&(x, y), &v)| {
+            let t = ((v - range.0) / span).clamp(0.0, 1.0);
+            // Blue (low) through white to red (high).
+            let (r, g, b) = if t < 0.5 {
+                let s = t / 0.5;
+                (s, s, 1.0)
+            } else {
+                let s = (1.0 - t) / 0.5;
+                (1.0, s, s)
+            };
+            let c = RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8);
+            Rectangle::new(
+                [
+                    (x - size / 2.0, y - size / 2.0),
+                    (x + size / 2.0, y + size / 2.0),
+                ],
+                c.filled(),
+            )
+        }))
+        .map_err(|e| plot_error(path, e))?;
+    chart
+        .draw_series(arrows.iter().map(|&((x, y), (dx, dy))| {
+            PathElement::new(vec![(x, y), (x + dx, y + dy)], BLACK.stroke_width(1))
+        }))
+        .map_err(|e| plot_error(path, e))?;
+    chart
+        .draw_series(
+            arrows
+                .iter()
+                .map(|&((x, y), (dx, dy))| Circle::new((x + dx, y + dy), 2, BLACK.filled())),
+        )
+        .map_err(|e| plot_error(path, e))?;
+    root.present().map_err(|e| plot_error(path, e))
+}

@@ -282,6 +282,14 @@ pub fn run_cavity(
     cfg: &CavityConfig,
     progress: &mut dyn FnMut(&StepReport),
 ) -> Result<CavityResult> {
+    run_cavity_with_state(cfg, progress).map(|(r, _)| r)
+}
+
+/// [`run_cavity`], also returning the final simulation state (for plots).
+pub fn run_cavity_with_state(
+    cfg: &CavityConfig,
+    progress: &mut dyn FnMut(&StepReport),
+) -> Result<(CavityResult, Isph<2>)> {
     let mut sim = build_cavity(cfg)?;
     let start = Instant::now();
     let mut phases = PhaseTimes::default();
@@ -313,7 +321,7 @@ pub fn run_cavity(
     let (u_rms, u_max) = errors(&u_profile);
     let (v_rms, v_max) = errors(&v_profile);
     let n = sim.particles.len();
-    Ok(CavityResult {
+    let result = CavityResult {
         benchmark: "cavity",
         re: cfg.re,
         nx: cfg.nx,
@@ -334,5 +342,124 @@ pub fn run_cavity(
         phases,
         u_profile,
         v_profile,
-    })
+    };
+    Ok((result, sim))
+}
+
+/// Writes `centrelines.png` (u on x = 0.5 and v on y = 0.5 against Ghia's points) and
+/// `velocity.png` (particles coloured by |u|/U with velocity arrows) into `dir`.
+pub fn plot_cavity(
+    sim: &Isph<2>,
+    r: &CavityResult,
+    dir: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>> {
+    use crate::io::plot::{
+        LinearPanel, Marker, ParticleField, Series, draw_linear, draw_particle_field,
+    };
+    let line = |pts: Vec<(f64, f64)>, label: String, color, reference: bool| Series {
+        label,
+        points: pts,
+        color,
+        marker: if reference {
+            Marker::Circle
+        } else {
+            Marker::Square
+        },
+        dashed: reference,
+    };
+    let ours_u: Vec<(f64, f64)> = {
+        let ys: Vec<f64> = (0..=100).map(|k| k as f64 / 100.0).collect();
+        let pts: Vec<SVector<f64, 2>> = ys
+            .iter()
+            .map(|&y| SVector::from([0.5, y.clamp(0.005, 0.995)]))
+            .collect();
+        sample_velocity(sim, &pts)
+            .iter()
+            .zip(&ys)
+            .map(|(u, &y)| (u[0], y))
+            .collect()
+    };
+    let ours_v: Vec<(f64, f64)> = {
+        let xs: Vec<f64> = (0..=100).map(|k| k as f64 / 100.0).collect();
+        let pts: Vec<SVector<f64, 2>> = xs
+            .iter()
+            .map(|&x| SVector::from([x.clamp(0.005, 0.995), 0.5]))
+            .collect();
+        sample_velocity(sim, &pts)
+            .iter()
+            .zip(&xs)
+            .map(|(u, &x)| (x, u[1]))
+            .collect()
+    };
+    let label = format!("ryushi, {} × {}, Laplacian {}", r.nx, r.nx, r.laplacian);
+    let panels = [
+        LinearPanel {
+            title: format!("u on x = 0.5, Re = {} (RMS error {:.4})", r.re, r.u_rms),
+            x_label: "u / U".into(),
+            y_label: "y / L".into(),
+            series: vec![
+                line(ours_u, label.clone(), (214, 39, 40), false),
+                line(
+                    r.u_profile.iter().map(|p| (p.ghia, p.s)).collect(),
+                    "Ghia et al. (1982)".into(),
+                    (0, 0, 0),
+                    true,
+                ),
+            ],
+        },
+        LinearPanel {
+            title: format!("v on y = 0.5, Re = {} (RMS error {:.4})", r.re, r.v_rms),
+            x_label: "x / L".into(),
+            y_label: "v / U".into(),
+            series: vec![
+                line(ours_v, label, (214, 39, 40), false),
+                line(
+                    r.v_profile.iter().map(|p| (p.s, p.ghia)).collect(),
+                    "Ghia et al. (1982)".into(),
+                    (0, 0, 0),
+                    true,
+                ),
+            ],
+        },
+    ];
+    let profiles = dir.join("centrelines.png");
+    draw_linear(&profiles, &panels, 1400, 650)?;
+    let p = &sim.particles;
+    let fluid: Vec<usize> = (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+        .collect();
+    let pts: Vec<(f64, f64)> = fluid
+        .iter()
+        .map(|&i| (p.position[i][0], p.position[i][1]))
+        .collect();
+    let speed: Vec<f64> = fluid.iter().map(|&i| p.velocity[i].norm()).collect();
+    // Arrows on a regular 16 × 16 grid, interpolated like the centreline samples.
+    let grid: Vec<SVector<f64, 2>> = (0..16 * 16)
+        .map(|k| {
+            SVector::from([
+                (k % 16) as f64 / 16.0 + 1.0 / 32.0,
+                (k / 16) as f64 / 16.0 + 1.0 / 32.0,
+            ])
+        })
+        .collect();
+    let arrows: Vec<crate::io::plot::Arrow> = grid
+        .iter()
+        .zip(sample_velocity(sim, &grid))
+        .map(|(x, u)| ((x[0], x[1]), (u[0] / 16.0, u[1] / 16.0)))
+        .collect();
+    let field = dir.join("velocity.png");
+    let title = format!("|u|/U, Re = {}, t = {:.1}", r.re, r.sim_time);
+    draw_particle_field(
+        &field,
+        &ParticleField {
+            title: &title,
+            points: &pts,
+            value: &speed,
+            range: (0.0, 1.0),
+            size: 1.0 / r.nx as f64,
+            arrows: &arrows,
+        },
+        800,
+    )?;
+    Ok(vec![profiles, field])
 }
