@@ -28,6 +28,28 @@ enum Command {
     /// Run a built-in verification or validation benchmark and compare with the reference.
     #[command(subcommand)]
     Validate(Validate),
+    /// Time a fixed number of steps of the lid-driven cavity: particle-steps/s and the share of
+    /// each phase (neighbours, operator weights, PPE assembly, PPE solve, rest).
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Reynolds number of the cavity.
+    #[arg(long, default_value_t = 100)]
+    re: u32,
+    /// Fluid particles per side.
+    #[arg(long, default_value_t = 50)]
+    nx: usize,
+    /// Steps to time (after one untimed warm-up step).
+    #[arg(long, default_value_t = 200)]
+    steps: usize,
+    /// Laplacian: standard, 2nd, 2nd_decoupled, cubic.
+    #[arg(long, default_value = "2nd")]
+    laplacian: String,
+    /// Print the result as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Subcommand)]
@@ -53,7 +75,7 @@ struct CavityArgs {
     /// Gradient for ∇p and ∇·u*: standard, corrected, 2nd.
     #[arg(long, default_value = "corrected")]
     gradient: String,
-    /// Stop at this simulated time even if not steady (default: 30 at Re 100, 60 at 400, 100 above).
+    /// Stop at this simulated time even if not steady (default: 15 at Re 100, 40 above).
     #[arg(long)]
     max_time: Option<f64>,
     /// Density-invariance relaxation α of the PPE.
@@ -159,6 +181,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
+        Command::Bench(args) => bench(args),
     }
 }
 
@@ -324,6 +347,71 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
         for f in plot_cavity(&sim, &r, &args.out).context("drawing the cavity plots")? {
             eprintln!("plot: {}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn bench(args: BenchArgs) -> Result<(), Failure> {
+    use ryushi::fluid::PhaseTimes;
+    use ryushi::operators::LaplacianModel;
+    use ryushi::validate::cavity::{CavityConfig, build_cavity};
+    use std::time::Instant;
+    if args.steps == 0 {
+        return Err(
+            anyhow::Error::new(ryushi::Error::invalid("--steps 0", "at least one step")).into(),
+        );
+    }
+    let mut cfg = CavityConfig::new(args.re, args.nx);
+    cfg.laplacian = LaplacianModel::from_name(&args.laplacian).context("--laplacian")?;
+    let mut sim = build_cavity(&cfg).context("bench")?;
+    sim.step().context("bench: warm-up step")?;
+    let mut phases = PhaseTimes::default();
+    let mut iterations = 0;
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        let r = sim.step().context("bench")?;
+        phases.add(&r.phases);
+        iterations += r.ppe_iterations;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let n = sim.particles.len();
+    let share = |t: f64| 100.0 * t / wall;
+    let rate = (n * args.steps) as f64 / wall;
+    let mean_its = iterations as f64 / args.steps as f64;
+    if args.json {
+        let v = serde_json::json!({
+            "benchmark": "bench", "case": "cavity", "re": args.re, "nx": args.nx, "laplacian": cfg.laplacian.name(),
+            "particles": n, "steps": args.steps, "wall_s": wall, "particle_steps_per_s": rate,
+            "mean_ppe_iterations": mean_its,
+            "share": {"neighbours": share(phases.neighbours), "operators": share(phases.operators),
+                      "ppe_assembly": share(phases.assembly), "ppe_solve": share(phases.solve), "rest": share(phases.rest)},
+            "phases_sum_over_wall": phases.total() / wall,
+            "threads": rayon::current_num_threads(),
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "cavity Re = {}, {} × {} fluid, {} particles, Laplacian {}, {} threads",
+            args.re,
+            args.nx,
+            args.nx,
+            n,
+            cfg.laplacian.name(),
+            rayon::current_num_threads()
+        );
+        println!(
+            "{} steps in {:.3} s: {:.3e} particle-steps/s, {:.1} PPE iterations per step",
+            args.steps, wall, rate, mean_its
+        );
+        println!(
+            "neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} % (phases sum to {:.1} % of the wall time)",
+            share(phases.neighbours),
+            share(phases.operators),
+            share(phases.assembly),
+            share(phases.solve),
+            share(phases.rest),
+            100.0 * phases.total() / wall
+        );
     }
     Ok(())
 }

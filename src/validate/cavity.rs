@@ -60,9 +60,8 @@ impl CavityConfig {
             alpha: 0.01,
             cfl: 0.2,
             max_time: match re {
-                0..=100 => 30.0,
-                101..=400 => 60.0,
-                _ => 100.0,
+                0..=100 => 15.0,
+                _ => 40.0,
             },
             steady_tolerance: 1e-6,
             krylov: KrylovOptions {
