@@ -308,7 +308,14 @@ impl<const D: usize> Isph<D> {
         let t = Instant::now();
         let volume: Vec<f64> = self.particles.mass.iter().map(|m| m / rho0).collect();
         let graph = &self.graph;
-        let input = StencilInput::new(graph, &self.kernel, &volume)?;
+        // Only fluid rows enter an equation (wall rows of the PPE are extrapolations).
+        let fluid_rows: Vec<bool> = self
+            .particles
+            .kind
+            .iter()
+            .map(|k| *k == ParticleKind::Fluid)
+            .collect();
+        let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(&fluid_rows)?;
         let ops = Operators::build(&input, opts.gradient, opts.laplacian, &opts.conditioning);
         phases.operators = t.elapsed().as_secs_f64();
 

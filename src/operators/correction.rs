@@ -34,6 +34,9 @@ pub fn correction_matrices<const D: usize>(
     let (matrix, fallback) = (0..g.len())
         .into_par_iter()
         .map(|i| {
+            if !input.is_active(i) {
+                return (SMatrix::identity(), false);
+            }
             let mut a = SMatrix::<f64, D, D>::zeros();
             for (&j, d) in g.neighbours_of(i).iter().zip(g.displacements_of(i)) {
                 let grad = input.kernel.gradient(&(-d), d.norm());

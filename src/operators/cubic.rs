@@ -29,6 +29,9 @@ pub fn laplacian_cubic<const D: usize>(
     let inv_r = 1.0 / radius;
     let mut weights = vec![0.0; graph.num_pairs()];
     let fallback = graph.par_fill_rows(&mut weights, |i, row| {
+        if !input.is_active(i) {
+            return false;
+        }
         let disp = graph.displacements_of(i);
         let n = cubic_len(D);
         let mut normal = [0.0; MAX_CUBIC * MAX_CUBIC];

@@ -46,6 +46,9 @@ pub fn gradient_standard<const D: usize>(input: &StencilInput<D>) -> GradientSte
     let g = input.graph;
     let mut weights = vec![SVector::zeros(); g.num_pairs()];
     let fallback = g.par_fill_rows(&mut weights, |i, row| {
+        if !input.is_active(i) {
+            return false;
+        }
         for ((w, &j), d) in row
             .iter_mut()
             .zip(g.neighbours_of(i))
@@ -68,6 +71,9 @@ pub fn gradient_corrected<const D: usize>(
     let g = input.graph;
     let mut weights = vec![SVector::zeros(); g.num_pairs()];
     g.par_fill_rows(&mut weights, |i, row| {
+        if !input.is_active(i) {
+            return;
+        }
         let l = correction.matrix[i];
         for ((w, &j), d) in row
             .iter_mut()

@@ -14,6 +14,10 @@ pub struct StencilInput<'a, const D: usize> {
     pub kernel: &'a Kernel,
     /// Particle volumes V_j, one per particle.
     pub volume: &'a [f64],
+    /// Which particles need their own rows; `None` for all. Rows of inactive particles are left
+    /// zero (their particles still serve as neighbours of active ones), e.g. the wall particles
+    /// of a fluid step, whose rows no equation uses.
+    pub active: Option<&'a [bool]>,
 }
 
 impl<'a, const D: usize> StencilInput<'a, D> {
@@ -53,7 +57,30 @@ impl<'a, const D: usize> StencilInput<'a, D> {
             graph,
             kernel,
             volume,
+            active: None,
         })
+    }
+
+    /// Restricts the rows built to the particles with `active[i]` (one flag per particle).
+    pub fn with_active(mut self, active: &'a [bool]) -> Result<Self> {
+        if active.len() != self.graph.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} row flags for {} particles",
+                    active.len(),
+                    self.graph.len()
+                ),
+                "one flag per particle",
+            ));
+        }
+        self.active = Some(active);
+        Ok(self)
+    }
+
+    /// Whether particle i's row is built.
+    #[inline]
+    pub fn is_active(&self, i: usize) -> bool {
+        self.active.is_none_or(|a| a[i])
     }
 }
 

@@ -67,6 +67,9 @@ pub fn laplacian_standard<const D: usize>(input: &StencilInput<D>) -> LaplacianS
     let g = input.graph;
     let mut weights = vec![0.0; g.num_pairs()];
     let fallback = g.par_fill_rows(&mut weights, |i, row| {
+        if !input.is_active(i) {
+            return false;
+        }
         fill_standard_row(input, i, row);
         false
     });

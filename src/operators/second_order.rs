@@ -158,6 +158,9 @@ pub fn second_order<const D: usize>(
     }
     let mut both = vec![(0.0, SVector::<f64, D>::zeros()); graph.num_pairs()];
     let fallback = graph.par_fill_rows(&mut both, |i, row| {
+        if !input.is_active(i) {
+            return false;
+        }
         let k = coupled_matrix(input, correction, i);
         let y = match inverse_with_condition(&k) {
             Some((inv, cond)) if cond <= max_condition => Some(inv.transpose() * &sel),
@@ -218,6 +221,9 @@ pub fn full_inverse_decoupled<const D: usize>(
     let e = laplacian_selector(D);
     let mut weights = vec![0.0; graph.num_pairs()];
     let fallback = graph.par_fill_rows(&mut weights, |i, row| {
+        if !input.is_active(i) {
+            return false;
+        }
         let (m, c, _) = assemble(input, correction, i);
         let cv = match inverse_with_condition(&m) {
             Some((inv, cond)) if cond <= max_condition => Some(inv * &e),
