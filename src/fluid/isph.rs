@@ -16,6 +16,8 @@
 //! 2012, Eq. 23), which puts the no-slip condition on the wall surface rather than on the dummy
 //! particles.
 
+use super::ppe::{PpeInput, assemble_ppe};
+use super::shifting::{Shifting, fickian_shift};
 use crate::kernel::Kernel;
 use crate::linalg::{CsrMatrix, KrylovOptions, solve_bicgstab};
 use crate::neighbours::{NeighbourGraph, NeighbourSearch};
@@ -25,25 +27,6 @@ use crate::{Error, Result};
 use nalgebra::SVector;
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// Fickian particle shifting δr = −C h² ∇C_i, |δr| ≤ cap · h (Lind et al. 2012; lecture
-/// defaults C = 0.2, cap 0.2, NOTES §3.2).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Shifting {
-    /// The coefficient C.
-    pub coefficient: f64,
-    /// Largest shift per step, in units of h.
-    pub cap: f64,
-}
-
-impl Default for Shifting {
-    fn default() -> Self {
-        Shifting {
-            coefficient: 0.2,
-            cap: 0.2,
-        }
-    }
-}
 
 /// Physical and numerical settings of the ISPH solver.
 #[derive(Debug, Clone, PartialEq)]
@@ -147,11 +130,6 @@ pub struct StepReport {
     /// Wall-clock time per phase.
     pub phases: PhaseTimes,
 }
-
-/// Regularisation of the all-Neumann PPE: each fluid diagonal is made larger by this fraction,
-/// which removes the constant null space of an enclosed flow while changing ∇p by a relative
-/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30.
-const NULL_SPACE_SHIFT: f64 = 1e-8;
 
 /// An ISPH simulation: the particles, the time, and the buffers reused every step.
 #[derive(Debug)]
@@ -403,72 +381,24 @@ impl<const D: usize> Isph<D> {
 
         // Pressure Poisson system: fluid rows from the Laplacian weights, wall rows extrapolate.
         let t = Instant::now();
-        let rhs: Vec<f64> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                if is_fluid[i] {
-                    rho0 / dt * div_star[i] + opts.alpha * (rho0 - rho_star[i]) / (dt * dt)
-                } else {
-                    // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
-                    // from each fluid neighbour f to the wall particle along the normal:
-                    // p_w − p_f = (ρ₀/Δt) ((u*_f − U_w)·n) ((x_w − x_f)·n). Without a normal,
-                    // the hydrostatic extrapolation of Adami et al. (2012): ρ₀ g·(x_w − x_f).
-                    let nw = self.wall_normal[i];
-                    let (mut sw, mut s) = (0.0, 0.0);
-                    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
-                        let j = j as usize;
-                        if is_fluid[j] {
-                            let w = kernel.w(d.norm());
-                            sw += w;
-                            s += w * if nw.norm_squared() == 0.0 {
-                                opts.gravity.dot(&(-d))
-                            } else {
-                                (u_star[j] - p.velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
-                            };
-                        }
-                    }
-                    if sw > 0.0 { rho0 * s / sw } else { 0.0 }
-                }
-            })
-            .collect();
-        self.matrix.clear(n);
-        for i in 0..n {
-            let nb = graph.neighbours_of(i);
-            let disp = graph.displacements_of(i);
-            if is_fluid[i] {
-                let c = &ops.laplacian.weights[graph.pair_range(i)];
-                let sum: f64 = c.iter().sum();
-                let diag = -sum * (1.0 + NULL_SPACE_SHIFT);
-                self.matrix.push_row(
-                    std::iter::once((i, diag))
-                        .chain(nb.iter().zip(c).map(|(&j, &w)| (j as usize, w))),
-                );
-            } else {
-                let fluid_weight: f64 = nb
-                    .iter()
-                    .zip(disp)
-                    .filter(|(j, _)| is_fluid[**j as usize])
-                    .map(|(_, d)| kernel.w(d.norm()))
-                    .sum();
-                let all_weight: f64 = disp.iter().map(|d| kernel.w(d.norm())).sum();
-                let (use_all, total) = if fluid_weight > 0.0 {
-                    (false, fluid_weight)
-                } else {
-                    (true, all_weight)
-                };
-                let entries = nb
-                    .iter()
-                    .zip(disp)
-                    .filter(|(j, _)| use_all || is_fluid[**j as usize])
-                    .map(|(&j, d)| (j as usize, -kernel.w(d.norm()) / total));
-                if total > 0.0 {
-                    self.matrix
-                        .push_row(std::iter::once((i, 1.0)).chain(entries));
-                } else {
-                    self.matrix.push_row([(i, 1.0)]);
-                }
-            }
-        }
+        let rhs = assemble_ppe(
+            &PpeInput {
+                graph,
+                kernel,
+                is_fluid: &is_fluid,
+                laplacian: &ops.laplacian.weights,
+                wall_normal: &self.wall_normal,
+                wall_velocity: &p.velocity,
+                u_star: &u_star,
+                rho_star: &rho_star,
+                div_star: &div_star,
+                density: rho0,
+                alpha: opts.alpha,
+                gravity: opts.gravity,
+                dt,
+            },
+            &mut self.matrix,
+        );
         phases.assembly = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
@@ -601,38 +531,4 @@ fn vector_laplacian<const D: usize>(
             acc + (u[j as usize] - u[i]) * *c
         })
     })
-}
-
-/// Fickian shift of the fluid particles, δr_i = −C h² ∇C_i with ∇C_i = Σ_j V_j ∇_iW_ij evaluated
-/// at the moved positions (pairs of this step, displacements updated by the motion), each
-/// shift capped at cap·h (Lind et al. 2012, Eq. 12; NOTES §3.2).
-fn fickian_shift<const D: usize>(
-    graph: &NeighbourGraph<D>,
-    kernel: &Kernel,
-    volume: &[f64],
-    is_fluid: &[bool],
-    moved: &[SVector<f64, D>],
-    s: Shifting,
-) -> Vec<SVector<f64, D>> {
-    let h = kernel.h();
-    let cap = s.cap * h;
-    (0..graph.len())
-        .into_par_iter()
-        .map(|i| {
-            if !is_fluid[i] {
-                return SVector::zeros();
-            }
-            let mut grad_c = SVector::<f64, D>::zeros();
-            for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
-                let dn = d + moved[j as usize] - moved[i];
-                grad_c += kernel.gradient(&(-dn), dn.norm()) * volume[j as usize];
-            }
-            let mut dr = grad_c * (-s.coefficient * h * h);
-            let len = dr.norm();
-            if len > cap {
-                dr *= cap / len;
-            }
-            dr
-        })
-        .collect()
 }

@@ -1,5 +1,8 @@
 //! Incompressible flow: the stabilised ISPH projection step, particle shifting, time-step control.
 
 mod isph;
+mod ppe;
+mod shifting;
 
-pub use isph::{Isph, IsphOptions, PhaseTimes, Shifting, StepReport};
+pub use isph::{Isph, IsphOptions, PhaseTimes, StepReport};
+pub use shifting::Shifting;

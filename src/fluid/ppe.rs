@@ -1,0 +1,109 @@
+//! Assembly of the pressure Poisson system of the ISPH step (NOTES §1.4, §1.6; docs/isph.md).
+
+use crate::kernel::Kernel;
+use crate::linalg::CsrMatrix;
+use crate::neighbours::NeighbourGraph;
+use nalgebra::SVector;
+use rayon::prelude::*;
+
+/// Regularisation of the all-Neumann PPE: each fluid diagonal is made larger by this fraction,
+/// which removes the constant null space of an enclosed flow while changing ∇p by a relative
+/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30.
+const NULL_SPACE_SHIFT: f64 = 1e-8;
+
+/// What the PPE rows are built from.
+pub(crate) struct PpeInput<'a, const D: usize> {
+    pub graph: &'a NeighbourGraph<D>,
+    pub kernel: &'a Kernel,
+    pub is_fluid: &'a [bool],
+    /// Laplacian weights c_ij, pair-indexed.
+    pub laplacian: &'a [f64],
+    /// Outward wall normals (zero: hydrostatic extrapolation instead).
+    pub wall_normal: &'a [SVector<f64, D>],
+    /// Prescribed wall velocities U_w (entries of fluid particles unused).
+    pub wall_velocity: &'a [SVector<f64, D>],
+    pub u_star: &'a [SVector<f64, D>],
+    pub rho_star: &'a [f64],
+    pub div_star: &'a [f64],
+    pub density: f64,
+    pub alpha: f64,
+    pub gravity: SVector<f64, D>,
+    pub dt: f64,
+}
+
+/// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
+/// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ₀ − ρ*_i)/Δt², wall rows
+/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf (ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n).
+pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMatrix) -> Vec<f64> {
+    let graph = inp.graph;
+    let kernel = inp.kernel;
+    let is_fluid = inp.is_fluid;
+    let n = graph.len();
+    let rho0 = inp.density;
+    let dt = inp.dt;
+    let rhs: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            if is_fluid[i] {
+                rho0 / dt * inp.div_star[i] + inp.alpha * (rho0 - inp.rho_star[i]) / (dt * dt)
+            } else {
+                // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
+                // from each fluid neighbour f to the wall particle along the normal:
+                // p_w − p_f = (ρ₀/Δt) ((u*_f − U_w)·n) ((x_w − x_f)·n). Without a normal,
+                // the hydrostatic extrapolation of Adami et al. (2012): ρ₀ g·(x_w − x_f).
+                let nw = inp.wall_normal[i];
+                let (mut sw, mut s) = (0.0, 0.0);
+                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                    let j = j as usize;
+                    if is_fluid[j] {
+                        let w = kernel.w(d.norm());
+                        sw += w;
+                        s += w * if nw.norm_squared() == 0.0 {
+                            inp.gravity.dot(&(-d))
+                        } else {
+                            (inp.u_star[j] - inp.wall_velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
+                        };
+                    }
+                }
+                if sw > 0.0 { rho0 * s / sw } else { 0.0 }
+            }
+        })
+        .collect();
+    matrix.clear(n);
+    for i in 0..n {
+        let nb = graph.neighbours_of(i);
+        let disp = graph.displacements_of(i);
+        if is_fluid[i] {
+            let c = &inp.laplacian[graph.pair_range(i)];
+            let sum: f64 = c.iter().sum();
+            let diag = -sum * (1.0 + NULL_SPACE_SHIFT);
+            matrix.push_row(
+                std::iter::once((i, diag)).chain(nb.iter().zip(c).map(|(&j, &w)| (j as usize, w))),
+            );
+        } else {
+            let fluid_weight: f64 = nb
+                .iter()
+                .zip(disp)
+                .filter(|(j, _)| is_fluid[**j as usize])
+                .map(|(_, d)| kernel.w(d.norm()))
+                .sum();
+            let all_weight: f64 = disp.iter().map(|d| kernel.w(d.norm())).sum();
+            let (use_all, total) = if fluid_weight > 0.0 {
+                (false, fluid_weight)
+            } else {
+                (true, all_weight)
+            };
+            let entries = nb
+                .iter()
+                .zip(disp)
+                .filter(|(j, _)| use_all || is_fluid[**j as usize])
+                .map(|(&j, d)| (j as usize, -kernel.w(d.norm()) / total));
+            if total > 0.0 {
+                matrix.push_row(std::iter::once((i, 1.0)).chain(entries));
+            } else {
+                matrix.push_row([(i, 1.0)]);
+            }
+        }
+    }
+    rhs
+}
