@@ -32,6 +32,19 @@ fn bad_arguments_exit_with_code_2_and_a_message() {
         ),
         (&["validate", "operators", "--n-2d", "abc"], "invalid value"),
         (&["--threads", "0", "validate", "operators"], "0"),
+        (&["validate", "cavity", "--re", "123"], "Ghia"),
+        (&["validate", "cavity", "--nx", "5"], "--nx 5"),
+        (
+            &["validate", "cavity", "--laplacian", "fourth"],
+            "standard, 2nd_decoupled, 2nd, cubic",
+        ),
+        (&["validate", "cavity", "--tolerance", "2"], "--tolerance"),
+        (&["validate", "cavity", "--max-time", "0"], "--max-time"),
+        (
+            &["validate", "cavity", "--preconditioner", "ilu"],
+            "jacobi or amg",
+        ),
+        (&["bench", "--steps", "0"], "--steps"),
     ];
     for (args, needle) in cases {
         let (code, _, err) = ryushi(args);
