@@ -5,7 +5,7 @@
 //! density ρ* at the predicted positions → pressure Poisson equation
 //! ∇²pⁿ⁺¹ = (ρ₀/Δt) ∇·u* + α (ρ₀ − ρ*)/Δt² (one sparse matrix from the Laplacian weights) →
 //! corrector uⁿ⁺¹ = u* − (Δt/ρ₀) ∇pⁿ⁺¹ → xⁿ⁺¹ = xⁿ + Δt (uⁿ + uⁿ⁺¹)/2 → Fickian shifting
-//! (Lind et al. 2012) with a Taylor correction of the velocity.
+//! (Lind et al. 2012) with a Taylor correction of the velocity and pressure.
 //!
 //! Walls are layers of dummy particles with a prescribed velocity U_w. Their pressure is part of
 //! the same linear system: each wall row extrapolates the fluid pressure with Shepard weights
@@ -493,6 +493,13 @@ impl<const D: usize> Isph<D> {
             if is_fluid[i] {
                 self.particles.position[i] += moved[i] + shift[i];
                 self.particles.velocity[i] = u_new[i];
+            }
+        }
+        // Taylor correction of the pressure to the shifted position, p + ∇p·δr (it is the
+        // warm start of the next solve and the pressure written out).
+        for i in 0..n {
+            if is_fluid[i] {
+                pressure[i] += grad_p[i].dot(&shift[i]);
             }
         }
         self.particles.pressure = pressure;
