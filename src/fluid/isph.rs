@@ -119,7 +119,8 @@ pub struct StepReport {
     pub kinetic_energy: f64,
     /// Largest |∇·u| of the fluid after the correction (1/s), on the step's operators.
     pub max_divergence: f64,
-    /// Largest |ρ*/ρ₀ − 1| of the fluid at the predicted positions.
+    /// Largest |ρ*/ρ_ref − 1| of the fluid at the predicted positions (ρ_ref: the particle's
+    /// initial summation density).
     pub density_error: f64,
     /// BiCGSTAB iterations of the PPE.
     pub ppe_iterations: usize,
@@ -147,6 +148,11 @@ pub struct Isph<const D: usize> {
     matrix: CsrMatrix,
     last_acceleration: f64,
     wall_normal: Vec<SVector<f64, D>>,
+    /// Each particle's summation density Σ_j m_j W_ij in the initial arrangement: the target of
+    /// the α term (the MPS reference number density n⁰ of Koshizuka & Oka 1996), so that a
+    /// lattice whose kernel sum is not exactly 1 (≈ 0.995 for Wendland C2 at h = 1.5Δx) is no
+    /// source of pressure.
+    reference_density: Vec<f64>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -180,6 +186,17 @@ impl<const D: usize> Isph<D> {
         let search = NeighbourSearch::new(kernel.support_radius())?;
         let graph = search.build(&particles.position)?;
         let n = particles.len();
+        let reference_density: Vec<f64> = (0..n)
+            .map(|i| {
+                particles.mass[i] * kernel.w(0.0)
+                    + graph
+                        .neighbours_of(i)
+                        .iter()
+                        .zip(graph.displacements_of(i))
+                        .map(|(&j, d)| particles.mass[j as usize] * kernel.w(d.norm()))
+                        .sum::<f64>()
+            })
+            .collect();
         Ok(Isph {
             particles,
             time: 0.0,
@@ -191,6 +208,7 @@ impl<const D: usize> Isph<D> {
             matrix: CsrMatrix::with_columns(0),
             last_acceleration: 0.0,
             wall_normal: vec![SVector::zeros(); n],
+            reference_density,
         })
     }
 
@@ -394,6 +412,7 @@ impl<const D: usize> Isph<D> {
                 div_star: &div_star,
                 density: rho0,
                 alpha: opts.alpha,
+                reference_density: &self.reference_density,
                 gravity: opts.gravity,
                 dt,
             },
@@ -485,7 +504,7 @@ impl<const D: usize> Isph<D> {
             max_speed = max_speed.max(s);
             ke += 0.5 * p.mass[i] * s * s;
             max_div = max_div.max(div_new[i].abs());
-            rho_err = rho_err.max((rho_star[i] / rho0 - 1.0).abs());
+            rho_err = rho_err.max((rho_star[i] / self.reference_density[i] - 1.0).abs());
             max_acc = max_acc.max(((u_new[i] - p.velocity[i]) / dt).norm());
         }
         let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());

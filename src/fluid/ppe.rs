@@ -27,12 +27,14 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub div_star: &'a [f64],
     pub density: f64,
     pub alpha: f64,
+    /// Target density of the α term per particle (initial summation density).
+    pub reference_density: &'a [f64],
     pub gravity: SVector<f64, D>,
     pub dt: f64,
 }
 
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
-/// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ₀ − ρ*_i)/Δt², wall rows
+/// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt², wall rows
 /// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf (ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n).
 pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMatrix) -> Vec<f64> {
     let graph = inp.graph;
@@ -45,7 +47,8 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
         .into_par_iter()
         .map(|i| {
             if is_fluid[i] {
-                rho0 / dt * inp.div_star[i] + inp.alpha * (rho0 - inp.rho_star[i]) / (dt * dt)
+                rho0 / dt * inp.div_star[i]
+                    + inp.alpha * (inp.reference_density[i] - inp.rho_star[i]) / (dt * dt)
             } else {
                 // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
                 // from each fluid neighbour f to the wall particle along the normal:
