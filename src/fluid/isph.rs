@@ -284,7 +284,6 @@ impl<const D: usize> Isph<D> {
     /// non-finite (the error names the step and time; the particles keep the last good state).
     pub fn step(&mut self) -> Result<StepReport> {
         let mut phases = PhaseTimes::default();
-        let start = Instant::now();
         let n = self.particles.len();
         let opts = self.options.clone();
         let rho0 = opts.density;
@@ -529,7 +528,6 @@ impl<const D: usize> Isph<D> {
         self.time += dt;
         self.steps += 1;
         phases.rest += t.elapsed().as_secs_f64();
-        let _ = start;
         Ok(StepReport {
             step: self.steps,
             time: self.time,
