@@ -325,18 +325,9 @@ impl<const D: usize> Isph<D> {
                 if is_fluid[i] {
                     return p.velocity[i];
                 }
-                let (mut sw, mut su) = (0.0, SVector::<f64, D>::zeros());
-                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
-                    if is_fluid[j as usize] {
-                        let w = kernel.w(d.norm());
-                        sw += w;
-                        su += p.velocity[j as usize] * w;
-                    }
-                }
-                if sw > 0.0 {
-                    p.velocity[i] * 2.0 - su / sw
-                } else {
-                    p.velocity[i]
+                match fluid_shepard(graph, kernel, &is_fluid, &p.velocity, i) {
+                    Some(avg) => p.velocity[i] * 2.0 - avg,
+                    None => p.velocity[i],
                 }
             })
             .collect();
@@ -382,15 +373,7 @@ impl<const D: usize> Isph<D> {
                 if is_fluid[i] {
                     return u_star[i];
                 }
-                let (mut sw, mut su) = (0.0, SVector::<f64, D>::zeros());
-                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
-                    if is_fluid[j as usize] {
-                        let w = kernel.w(d.norm());
-                        sw += w;
-                        su += u_star[j as usize] * w;
-                    }
-                }
-                if sw > 0.0 { su / sw } else { u_star[i] }
+                fluid_shepard(graph, kernel, &is_fluid, &u_star, i).unwrap_or(u_star[i])
             })
             .collect();
         let div_star = ops.gradient.divergence(graph, &u_div);
@@ -542,6 +525,26 @@ impl<const D: usize> Isph<D> {
             phases,
         })
     }
+}
+
+/// Shepard average Σ_f W_if v_f / Σ_f W_if of `v` over particle i's fluid neighbours; `None`
+/// when it has none.
+fn fluid_shepard<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    is_fluid: &[bool],
+    v: &[SVector<f64, D>],
+    i: usize,
+) -> Option<SVector<f64, D>> {
+    let (mut sw, mut sv) = (0.0, SVector::<f64, D>::zeros());
+    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+        if is_fluid[j as usize] {
+            let w = kernel.w(d.norm());
+            sw += w;
+            sv += v[j as usize] * w;
+        }
+    }
+    (sw > 0.0).then(|| sv / sw)
 }
 
 /// Component-wise Laplacian of a vector field with the step's Laplacian stencil.

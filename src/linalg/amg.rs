@@ -7,6 +7,7 @@
 //! the thread count.
 
 use super::CsrMatrix;
+use super::sparse::apply_by_columns;
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
 use faer::{MatMut, MatRef, Par};
@@ -281,19 +282,7 @@ impl LinOp<f64> for Amg {
     }
 
     fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
-        let mut out = out;
-        let n = LinOp::nrows(self);
-        let mut r = vec![0.0; n];
-        let mut z = vec![0.0; n];
-        for j in 0..rhs.ncols() {
-            for (i, ri) in r.iter_mut().enumerate() {
-                *ri = rhs[(i, j)];
-            }
-            self.v_cycle(&r, &mut z);
-            for (i, zi) in z.iter().enumerate() {
-                out[(i, j)] = *zi;
-            }
-        }
+        apply_by_columns(out, rhs, LinOp::nrows(self), |r, z| self.v_cycle(r, z));
     }
 
     fn conj_apply(

@@ -104,6 +104,28 @@ impl CsrMatrix {
     }
 }
 
+/// Applies `op(x, y)` (y = Op x on plain slices) to every column of `rhs`, writing `out`:
+/// the bridge from faer's matrix views to our slice-based operators.
+pub(crate) fn apply_by_columns(
+    out: MatMut<'_, f64>,
+    rhs: MatRef<'_, f64>,
+    nrows: usize,
+    op: impl Fn(&[f64], &mut [f64]),
+) {
+    let mut out = out;
+    let mut x = vec![0.0; rhs.nrows()];
+    let mut y = vec![0.0; nrows];
+    for j in 0..rhs.ncols() {
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi = rhs[(i, j)];
+        }
+        op(&x, &mut y);
+        for (i, yi) in y.iter().enumerate() {
+            out[(i, j)] = *yi;
+        }
+    }
+}
+
 impl LinOp<f64> for CsrMatrix {
     fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
         StackReq::EMPTY
@@ -118,18 +140,7 @@ impl LinOp<f64> for CsrMatrix {
     }
 
     fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
-        let mut out = out;
-        let mut x = vec![0.0; self.ncols];
-        let mut y = vec![0.0; CsrMatrix::nrows(self)];
-        for j in 0..rhs.ncols() {
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = rhs[(i, j)];
-            }
-            self.mul_vec(&x, &mut y);
-            for (i, yi) in y.iter().enumerate() {
-                out[(i, j)] = *yi;
-            }
-        }
+        apply_by_columns(out, rhs, CsrMatrix::nrows(self), |x, y| self.mul_vec(x, y));
     }
 
     fn conj_apply(
