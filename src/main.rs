@@ -41,12 +41,25 @@ struct BenchArgs {
     /// Fluid particles per side.
     #[arg(long, default_value_t = 50)]
     nx: usize,
-    /// Steps to time (after one untimed warm-up step).
+    /// Steps to time (after one untimed warm-up step); ignored with --time.
     #[arg(long, default_value_t = 200)]
     steps: usize,
+    /// Run from t = 0 to this simulated time instead (every step timed), then report the
+    /// centreline errors against Ghia et al. (1982) as well.
+    #[arg(long)]
+    time: Option<f64>,
     /// Laplacian: standard, 2nd, 2nd_decoupled, cubic.
     #[arg(long, default_value = "2nd")]
     laplacian: String,
+    /// CFL number (default: the cavity validation's).
+    #[arg(long)]
+    cfl: Option<f64>,
+    /// Viscous number C_ν of Δt ≤ C_ν h²/ν (default: the cavity validation's).
+    #[arg(long)]
+    viscous_number: Option<f64>,
+    /// Relative residual of the PPE solve (default: the cavity validation's).
+    #[arg(long)]
+    tolerance: Option<f64>,
     /// Print the result as one JSON object on stdout.
     #[arg(long)]
     json: bool,
@@ -81,11 +94,14 @@ struct CavityArgs {
     /// Density-invariance relaxation α of the PPE.
     #[arg(long, default_value_t = 0.01)]
     alpha: f64,
-    /// CFL number.
-    #[arg(long, default_value_t = 0.2)]
+    /// CFL number C of Δt ≤ C h/|u|max.
+    #[arg(long, default_value_t = 0.5)]
     cfl: f64,
+    /// Viscous number C_ν of Δt ≤ C_ν h²/ν.
+    #[arg(long, default_value_t = 0.25)]
+    viscous_number: f64,
     /// Relative-residual tolerance of the PPE solve.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-6)]
     tolerance: f64,
     /// Preconditioner of the PPE solve: jacobi or amg.
     #[arg(long, default_value = "amg")]
@@ -178,7 +194,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             .build_global()
             .context("starting the thread pool")?;
     }
-    match cli.command {
+    // The command runs on a worker of the pool, so its parallel loops start without handing
+    // each one from the main thread to the pool and back (a wake-up and a sleep per loop).
+    rayon::scope(|_| dispatch(cli.command))
+}
+
+fn dispatch(command: Command) -> Result<(), Failure> {
+    match command {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
         Command::Bench(args) => bench(args),
@@ -242,6 +264,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
     cfg.gradient = GradientModel::from_name(&args.gradient).context("--gradient")?;
     cfg.alpha = args.alpha;
     cfg.cfl = args.cfl;
+    cfg.viscous_number = args.viscous_number;
     if !(args.tolerance.is_finite() && args.tolerance > 0.0 && args.tolerance < 1.0) {
         return Err(anyhow::Error::new(ryushi::Error::invalid(
             format!("--tolerance {}", args.tolerance),
@@ -363,25 +386,67 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     }
     let mut cfg = CavityConfig::new(args.re, args.nx);
     cfg.laplacian = LaplacianModel::from_name(&args.laplacian).context("--laplacian")?;
+    if let Some(c) = args.cfl {
+        cfg.cfl = c;
+    }
+    if let Some(c) = args.viscous_number {
+        cfg.viscous_number = c;
+    }
+    if let Some(t) = args.tolerance {
+        if !(t.is_finite() && t > 0.0 && t < 1.0) {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--tolerance {t}"),
+                "a relative residual in (0, 1)",
+            ))
+            .into());
+        }
+        cfg.krylov.relative_tolerance = t;
+    }
+    if let Some(t) = args.time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--time {t}"),
+                "a positive simulated time",
+            ))
+            .into());
+        }
+    }
     let mut sim = build_cavity(&cfg).context("bench")?;
-    sim.step().context("bench: warm-up step")?;
+    if args.time.is_none() {
+        sim.step().context("bench: warm-up step")?;
+    }
     let mut phases = PhaseTimes::default();
     let mut iterations = 0;
+    let mut steps = 0;
     let start = Instant::now();
-    for _ in 0..args.steps {
+    while match args.time {
+        Some(t) => sim.time < t - 1e-12,
+        None => steps < args.steps,
+    } {
         let r = sim.step().context("bench")?;
         phases.add(&r.phases);
         iterations += r.ppe_iterations;
+        steps += 1;
     }
     let wall = start.elapsed().as_secs_f64();
     let n = sim.particles.len();
     let share = |t: f64| 100.0 * t / wall;
-    let rate = (n * args.steps) as f64 / wall;
-    let mean_its = iterations as f64 / args.steps as f64;
+    let rate = (n * steps) as f64 / wall;
+    let mean_its = iterations as f64 / steps as f64;
+    let errors = match args.time {
+        Some(_) => {
+            use ryushi::validate::cavity::{compare_with_ghia, profile_errors};
+            let (u, v) = compare_with_ghia(&sim, args.re).context("bench")?;
+            Some((profile_errors(&u).0, profile_errors(&v).0))
+        }
+        None => None,
+    };
     if args.json {
         let v = serde_json::json!({
             "benchmark": "bench", "case": "cavity", "re": args.re, "nx": args.nx, "laplacian": cfg.laplacian.name(),
-            "particles": n, "steps": args.steps, "wall_s": wall, "particle_steps_per_s": rate,
+            "particles": n, "steps": steps, "sim_time": sim.time, "cfl": cfg.cfl,
+            "tolerance": cfg.krylov.relative_tolerance, "wall_s": wall, "particle_steps_per_s": rate,
+            "u_rms": errors.map(|e| e.0), "v_rms": errors.map(|e| e.1),
             "mean_ppe_iterations": mean_its,
             "share": {"neighbours": share(phases.neighbours), "operators": share(phases.operators),
                       "ppe_assembly": share(phases.assembly), "ppe_solve": share(phases.solve), "rest": share(phases.rest)},
@@ -400,9 +465,12 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             rayon::current_num_threads()
         );
         println!(
-            "{} steps in {:.3} s: {:.3e} particle-steps/s, {:.1} PPE iterations per step",
-            args.steps, wall, rate, mean_its
+            "{} steps (to t = {:.3}, CFL {}, PPE tolerance {:e}) in {:.3} s: {:.3e} particle-steps/s, {:.1} PPE iterations per step",
+            steps, sim.time, cfg.cfl, cfg.krylov.relative_tolerance, wall, rate, mean_its
         );
+        if let Some((u, v)) = errors {
+            println!("centreline RMS error against Ghia et al. (1982): u {u:.4}, v {v:.4}");
+        }
         println!(
             "neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} % (phases sum to {:.1} % of the wall time)",
             share(phases.neighbours),

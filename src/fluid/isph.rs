@@ -19,7 +19,9 @@
 use super::ppe::{PpeInput, assemble_ppe};
 use super::shifting::{Shifting, fickian_shift};
 use crate::kernel::Kernel;
-use crate::linalg::{CsrMatrix, KrylovOptions, solve_bicgstab};
+use crate::linalg::{
+    Amg, CsrMatrix, KrylovOptions, Preconditioner, solve_bicgstab, solve_bicgstab_amg,
+};
 use crate::neighbours::{NeighbourGraph, NeighbourSearch};
 use crate::operators::{Conditioning, GradientModel, LaplacianModel, Operators, StencilInput};
 use crate::scene::{ParticleKind, Particles};
@@ -51,6 +53,8 @@ pub struct IsphOptions<const D: usize> {
     pub shifting: Option<Shifting>,
     /// CFL number C in Δt ≤ C h / |u|max.
     pub cfl: f64,
+    /// Viscous number C_ν in Δt ≤ C_ν h²/ν (Morris, Fox & Zhu 1997 use 0.125).
+    pub viscous_number: f64,
     /// Largest time step allowed (s).
     pub max_dt: f64,
 }
@@ -68,6 +72,7 @@ impl<const D: usize> Default for IsphOptions<D> {
             krylov: KrylovOptions::default(),
             shifting: Some(Shifting::default()),
             cfl: 0.2,
+            viscous_number: 0.125,
             max_dt: f64::INFINITY,
         }
     }
@@ -153,6 +158,9 @@ pub struct Isph<const D: usize> {
     /// lattice whose kernel sum is not exactly 1 (≈ 0.995 for Wendland C2 at h = 1.5Δx) is no
     /// source of pressure.
     reference_density: Vec<f64>,
+    /// The AMG hierarchy of the PPE and the step that built it (rebuilt every
+    /// `krylov.amg_rebuild_interval` steps, its finest level refreshed in between).
+    amg: Option<(Amg, usize)>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -164,6 +172,11 @@ impl<const D: usize> Isph<D> {
             ("viscosity", options.viscosity, options.viscosity >= 0.0),
             ("alpha", options.alpha, options.alpha >= 0.0),
             ("cfl", options.cfl, options.cfl > 0.0 && options.cfl <= 1.0),
+            (
+                "viscous_number",
+                options.viscous_number,
+                options.viscous_number > 0.0 && options.viscous_number <= 0.5,
+            ),
         ] {
             if !(v.is_finite() && ok) {
                 return Err(Error::invalid(
@@ -209,6 +222,7 @@ impl<const D: usize> Isph<D> {
             last_acceleration: 0.0,
             wall_normal: vec![SVector::zeros(); n],
             reference_density,
+            amg: None,
         })
     }
 
@@ -256,7 +270,7 @@ impl<const D: usize> Isph<D> {
         &self.kernel
     }
 
-    /// The time step the next step will take: Δt = min(C h/|u|max, 0.125 h²/ν,
+    /// The time step the next step will take: Δt = min(C h/|u|max, C_ν h²/ν,
     /// 0.25 sqrt(h/|a|max), max_dt) (NOTES §1.7), |u|max over fluid and wall particles.
     pub fn next_dt(&self) -> f64 {
         let h = self.kernel.h();
@@ -271,7 +285,7 @@ impl<const D: usize> Isph<D> {
             dt = dt.min(self.options.cfl * h / umax);
         }
         if self.options.viscosity > 0.0 {
-            dt = dt.min(0.125 * h * h / self.options.viscosity);
+            dt = dt.min(self.options.viscous_number * h * h / self.options.viscosity);
         }
         let amax = self.last_acceleration.max(self.options.gravity.norm());
         if amax > 0.0 {
@@ -404,16 +418,34 @@ impl<const D: usize> Isph<D> {
 
         let t = Instant::now();
         let mut pressure = self.particles.pressure.clone();
-        let info = solve_bicgstab(&self.matrix, &rhs, &mut pressure, &opts.krylov).map_err(
-            |e| match e {
-                Error::NoConvergence { .. } => Error::StepFailed {
-                    step: self.steps + 1,
-                    time: self.time + dt,
-                    message: format!("pressure Poisson equation: {e}"),
-                },
-                other => other,
+        let solved = match opts.krylov.preconditioner {
+            Preconditioner::Amg => {
+                let step = self.steps;
+                let interval = opts.krylov.amg_rebuild_interval.max(1);
+                let reuse = match &mut self.amg {
+                    Some((amg, built)) if step - *built < interval => {
+                        amg.refresh_finest(&self.matrix)
+                    }
+                    _ => false,
+                };
+                if !reuse {
+                    self.amg = Some((Amg::new(&self.matrix), step));
+                }
+                let (amg, _) = self.amg.as_ref().expect("built above");
+                solve_bicgstab_amg(&self.matrix, &rhs, &mut pressure, &opts.krylov, amg)
+            }
+            Preconditioner::Jacobi => {
+                solve_bicgstab(&self.matrix, &rhs, &mut pressure, &opts.krylov)
+            }
+        };
+        let info = solved.map_err(|e| match e {
+            Error::NoConvergence { .. } => Error::StepFailed {
+                step: self.steps + 1,
+                time: self.time + dt,
+                message: format!("pressure Poisson equation: {e}"),
             },
-        )?;
+            other => other,
+        })?;
         phases.solve = t.elapsed().as_secs_f64();
 
         // Corrector, positions, shifting, diagnostics.

@@ -1,7 +1,8 @@
-//! An aggregation algebraic-multigrid V-cycle used as the preconditioner of BiCGSTAB
-//! (plain aggregation with piecewise-constant prolongation and Galerkin coarse operators,
-//! Vaněk, Mandel & Brezina 1996 without the prolongator smoothing; symmetric Gauss–Seidel
-//! smoothing and an over-corrected coarse correction).
+//! A smoothed-aggregation algebraic-multigrid V-cycle used as the preconditioner of BiCGSTAB
+//! (Vaněk, Mandel & Brezina 1996): greedy aggregation of the strong-connection graph, the
+//! piecewise-constant tentative prolongator smoothed by one damped-Jacobi step of the filtered
+//! matrix, P = (I − ω D⁻¹ A_F) P̂, Galerkin coarse operators Pᵀ A P, and symmetric
+//! Gauss–Seidel smoothing.
 //!
 //! Setup and cycle run sequentially or over fixed row chunks, so the result does not depend on
 //! the thread count.
@@ -17,13 +18,13 @@ use nalgebra::{DMatrix, DVector};
 const STRENGTH: f64 = 0.25;
 /// Stop coarsening at this many unknowns and solve directly.
 const COARSEST: usize = 200;
-/// Damping of the Jacobi smoother.
+/// Damping of the Jacobi iteration on the coarsest level when it is too large for LU.
 const OMEGA: f64 = 0.7;
 /// Gauss–Seidel sweeps before (forward) and after (backward) the coarse correction.
 const SWEEPS: usize = 1;
-/// Scaling of the piecewise-constant coarse correction, which underestimates smooth errors
-/// (Blaheta 1986; Vaněk et al. 1996 discuss over-correction for plain aggregation).
-const OVER_CORRECTION: f64 = 1.8;
+/// Prolongator smoothing ω = SMOOTHING / ρ(D⁻¹A_F), with ρ bounded by Gershgorin's theorem
+/// (Vaněk et al. 1996 use 4/3 with the spectral radius itself).
+const SMOOTHING: f64 = 4.0 / 3.0;
 /// Largest number of levels.
 const MAX_LEVELS: usize = 12;
 
@@ -31,37 +32,49 @@ const MAX_LEVELS: usize = 12;
 struct Level {
     a: CsrMatrix,
     inv_diag: Vec<f64>,
-    /// Aggregate (coarse unknown) of every fine unknown of this level.
-    aggregate: Vec<u32>,
-    n_coarse: usize,
+    /// The smoothed prolongator P (fine rows × coarse columns).
+    p: CsrMatrix,
+    /// Its transpose, the restriction.
+    pt: CsrMatrix,
 }
 
 /// The multigrid hierarchy of one matrix.
 #[derive(Debug, Clone)]
 pub struct Amg {
+    /// 1/a_ii: the hierarchy is built for D⁻¹A (unit diagonal), so that rows of different
+    /// scale and sign (the PPE's fluid rows ~ −1/Δx², its wall rows ~ 1) aggregate alike.
+    row_scale: Vec<f64>,
     levels: Vec<Level>,
     coarsest: CsrMatrix,
     coarse_lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
     coarse_inv_diag: Vec<f64>,
 }
 
-/// Greedy aggregation of the strong-connection graph (deterministic, in index order).
-fn aggregate(a: &CsrMatrix) -> (Vec<u32>, usize) {
-    let n = a.nrows();
-    const NONE: u32 = u32::MAX;
-    let strong: Vec<Vec<usize>> = (0..n)
+/// The strong connections of every row: off-diagonal entries of the sign opposite to the
+/// diagonal (the M-matrix part of a Laplacian) with |a_ij| ≥ θ max_k |a_ik| over those
+/// (Ruge & Stüben 1987's strength measure).
+fn strong_connections(a: &CsrMatrix) -> Vec<Vec<usize>> {
+    (0..a.nrows())
         .map(|i| {
+            let diag: f64 = a.row(i).filter(|&(c, _)| c == i).map(|(_, v)| v).sum();
+            let sign = if diag < 0.0 { -1.0 } else { 1.0 };
             let max = a
                 .row(i)
                 .filter(|&(c, _)| c != i)
-                .map(|(_, v)| v.abs())
+                .map(|(_, v)| -sign * v)
                 .fold(0.0, f64::max);
             a.row(i)
-                .filter(|&(c, v)| c != i && max > 0.0 && v.abs() >= STRENGTH * max)
+                .filter(|&(c, v)| c != i && max > 0.0 && -sign * v >= STRENGTH * max)
                 .map(|(c, _)| c)
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+/// Greedy aggregation of the strong-connection graph (deterministic, in index order).
+fn aggregate(strong: &[Vec<usize>]) -> (Vec<u32>, usize) {
+    let n = strong.len();
+    const NONE: u32 = u32::MAX;
     let mut agg = vec![NONE; n];
     let mut count = 0u32;
     // Pass 1: a node whose strong neighbours are all free seeds an aggregate with them.
@@ -93,31 +106,166 @@ fn aggregate(a: &CsrMatrix) -> (Vec<u32>, usize) {
     (agg, count as usize)
 }
 
-/// Galerkin coarse operator Pᵀ A P for piecewise-constant P.
-fn coarsen(a: &CsrMatrix, agg: &[u32], nc: usize) -> CsrMatrix {
-    let mut members: Vec<Vec<usize>> = vec![Vec::new(); nc];
-    for (i, &g) in agg.iter().enumerate() {
-        members[g as usize].push(i);
+/// Accumulates sparse rows into a dense scratch row of `ncols` entries and emits them sorted:
+/// the building block of the sparse products below.
+struct RowAccumulator {
+    value: Vec<f64>,
+    used: Vec<bool>,
+    touched: Vec<usize>,
+}
+
+impl RowAccumulator {
+    fn new(ncols: usize) -> Self {
+        RowAccumulator {
+            value: vec![0.0; ncols],
+            used: vec![false; ncols],
+            touched: Vec::new(),
+        }
     }
-    let mut out = CsrMatrix::with_columns(nc);
-    let mut acc = vec![0.0; nc];
-    let mut touched: Vec<usize> = Vec::new();
-    for rows in &members {
-        for &i in rows {
-            for (c, v) in a.row(i) {
-                let g = agg[c] as usize;
-                if acc[g] == 0.0 && !touched.contains(&g) {
-                    touched.push(g);
-                }
-                acc[g] += v;
+
+    fn add(&mut self, c: usize, v: f64) {
+        if !self.used[c] {
+            self.used[c] = true;
+            self.touched.push(c);
+        }
+        self.value[c] += v;
+    }
+
+    /// Appends the accumulated row to `out` (columns ascending) and resets.
+    fn flush_into(&mut self, out: &mut CsrMatrix) {
+        self.touched.sort_unstable();
+        out.push_row(self.touched.iter().map(|&c| (c, self.value[c])));
+        for &c in &self.touched {
+            self.value[c] = 0.0;
+            self.used[c] = false;
+        }
+        self.touched.clear();
+    }
+
+    /// Like [`Self::flush_into`], but drops the entries below `drop` times the row's largest
+    /// magnitude and rescales the kept ones to the row's original sum (prolongator truncation,
+    /// which keeps constants interpolated exactly while thinning P and the coarse operators).
+    fn flush_truncated_into(&mut self, out: &mut CsrMatrix, drop: f64) {
+        let max = self
+            .touched
+            .iter()
+            .map(|&c| self.value[c].abs())
+            .fold(0.0, f64::max);
+        let total: f64 = self.touched.iter().map(|&c| self.value[c]).sum();
+        let kept: f64 = self
+            .touched
+            .iter()
+            .filter(|&&c| self.value[c].abs() >= drop * max)
+            .map(|&c| self.value[c])
+            .sum();
+        let scale = if kept != 0.0 { total / kept } else { 1.0 };
+        self.touched.sort_unstable();
+        let value = &self.value;
+        out.push_row(
+            self.touched
+                .iter()
+                .filter(|&&c| value[c].abs() >= drop * max)
+                .map(|&c| (c, value[c] * scale)),
+        );
+        for &c in &self.touched {
+            self.value[c] = 0.0;
+            self.used[c] = false;
+        }
+        self.touched.clear();
+    }
+}
+
+/// Prolongator entries below this fraction of their row's largest are dropped.
+const TRUNCATION: f64 = 0.3;
+
+/// Power iterations for the spectral-radius estimate of D⁻¹A.
+const POWER_ITERATIONS: usize = 15;
+
+/// An estimate of the spectral radius ρ(D⁻¹A) by power iteration from a fixed start vector
+/// (deterministic), never above Gershgorin's bound max_i Σ_j |a_ij| / |a_ii|.
+fn spectral_radius_estimate(a: &CsrMatrix, inv_diag: &[f64]) -> f64 {
+    let n = a.nrows();
+    let gershgorin = (0..n)
+        .map(|i| a.row(i).map(|(_, v)| v.abs()).sum::<f64>() * inv_diag[i].abs())
+        .fold(0.0, f64::max);
+    let mut x: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i.wrapping_mul(2_654_435_761) % 1000) as f64) / 1000.0)
+        .collect();
+    let mut y = vec![0.0; n];
+    let mut rho = 0.0;
+    for _ in 0..POWER_ITERATIONS {
+        a.mul_vec(&x, &mut y);
+        let mut norm = 0.0;
+        for (yi, d) in y.iter_mut().zip(inv_diag) {
+            *yi *= d;
+            norm += *yi * *yi;
+        }
+        let xn = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let norm = norm.sqrt();
+        if norm == 0.0 || xn == 0.0 {
+            return gershgorin;
+        }
+        rho = norm / xn;
+        for (xi, yi) in x.iter_mut().zip(&y) {
+            *xi = yi / norm;
+        }
+    }
+    rho.min(gershgorin)
+}
+
+/// The smoothed prolongator P = (I − ω D⁻¹ A) P̂ (Vaněk et al. 1996, Eq. 3.4): P̂ is the
+/// piecewise-constant aggregate indicator and ω = 4/3 / ρ(D⁻¹A).
+fn smoothed_prolongator(a: &CsrMatrix, inv_diag: &[f64], agg: &[u32], nc: usize) -> CsrMatrix {
+    let rho = spectral_radius_estimate(a, inv_diag);
+    let omega = if rho > 0.0 { SMOOTHING / rho } else { 0.0 };
+    let mut p = CsrMatrix::with_columns(nc);
+    let mut acc = RowAccumulator::new(nc);
+    for (i, &d) in inv_diag.iter().enumerate() {
+        acc.add(agg[i] as usize, 1.0);
+        for (c, v) in a.row(i) {
+            acc.add(agg[c] as usize, -omega * d * v);
+        }
+        acc.flush_truncated_into(&mut p, TRUNCATION);
+    }
+    p
+}
+
+/// The transpose of a CSR matrix (rows of the result in ascending column order).
+fn transpose(a: &CsrMatrix) -> CsrMatrix {
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); a.ncols()];
+    for (r, c, v) in a.triplets() {
+        rows[c].push((r, v));
+    }
+    let mut t = CsrMatrix::with_columns(a.nrows());
+    for row in rows {
+        t.push_row(row);
+    }
+    t
+}
+
+/// The Galerkin coarse operator Pᵀ A P.
+fn galerkin(a: &CsrMatrix, p: &CsrMatrix, pt: &CsrMatrix) -> CsrMatrix {
+    let nc = p.ncols();
+    // A P, row by row.
+    let mut ap = CsrMatrix::with_columns(nc);
+    let mut acc = RowAccumulator::new(nc);
+    for i in 0..a.nrows() {
+        for (j, v) in a.row(i) {
+            for (g, w) in p.row(j) {
+                acc.add(g, v * w);
             }
         }
-        touched.sort_unstable();
-        out.push_row(touched.iter().map(|&g| (g, acc[g])));
-        for &g in &touched {
-            acc[g] = 0.0;
+        acc.flush_into(&mut ap);
+    }
+    // Pᵀ (A P): row g gathers the rows of A P where column g of P is non-zero.
+    let mut out = CsrMatrix::with_columns(nc);
+    for g in 0..nc {
+        for (i, w) in pt.row(g) {
+            for (h, v) in ap.row(i) {
+                acc.add(h, w * v);
+            }
         }
-        touched.clear();
+        acc.flush_into(&mut out);
     }
     out
 }
@@ -139,18 +287,27 @@ impl Amg {
     /// Builds the hierarchy for `a`.
     pub fn new(a: &CsrMatrix) -> Amg {
         let mut levels = Vec::new();
+        let row_scale = inverse_diagonal(a)
+            .into_iter()
+            .map(|d| if d == 0.0 { 1.0 } else { d })
+            .collect::<Vec<_>>();
         let mut current = a.clone();
+        current.scale_rows(&row_scale);
         while current.nrows() > COARSEST && levels.len() < MAX_LEVELS {
-            let (aggregate, n_coarse) = aggregate(&current);
+            let strong = strong_connections(&current);
+            let (aggregate, n_coarse) = aggregate(&strong);
             if n_coarse * 10 > current.nrows() * 9 {
                 break; // no real coarsening any more
             }
-            let coarse = coarsen(&current, &aggregate, n_coarse);
+            let inv_diag = inverse_diagonal(&current);
+            let p = smoothed_prolongator(&current, &inv_diag, &aggregate, n_coarse);
+            let pt = transpose(&p);
+            let coarse = galerkin(&current, &p, &pt);
             levels.push(Level {
-                inv_diag: inverse_diagonal(&current),
+                inv_diag,
                 a: current,
-                aggregate,
-                n_coarse,
+                p,
+                pt,
             });
             current = coarse;
         }
@@ -169,11 +326,32 @@ impl Amg {
         }
         let coarse_lu = (n <= 4 * COARSEST).then(|| dense.lu());
         Amg {
+            row_scale,
             coarse_inv_diag: inverse_diagonal(&current),
             coarsest: current,
             levels,
             coarse_lu,
         }
+    }
+
+    /// Puts the matrix `a` (same size, same unknowns, a slightly different operator: the next
+    /// time step's) on the finest level, keeping the coarse levels and prolongators: a V-cycle
+    /// with exact smoothing and residuals on `a` and a coarse correction from the older matrix.
+    pub fn refresh_finest(&mut self, a: &CsrMatrix) -> bool {
+        let Some(first) = self.levels.first_mut() else {
+            return false;
+        };
+        if a.nrows() != first.a.nrows() {
+            return false;
+        }
+        self.row_scale = inverse_diagonal(a)
+            .into_iter()
+            .map(|d| if d == 0.0 { 1.0 } else { d })
+            .collect();
+        first.a = a.clone();
+        first.a.scale_rows(&self.row_scale);
+        first.inv_diag = inverse_diagonal(&first.a);
+        true
     }
 
     /// Number of levels including the coarsest.
@@ -183,7 +361,8 @@ impl Amg {
 
     /// z ≈ A⁻¹ r by one V-cycle from z = 0.
     pub fn v_cycle(&self, r: &[f64], z: &mut [f64]) {
-        self.cycle(0, r, z);
+        let scaled: Vec<f64> = r.iter().zip(&self.row_scale).map(|(a, b)| a * b).collect();
+        self.cycle(0, &scaled, z);
     }
 
     fn cycle(&self, level: usize, r: &[f64], z: &mut [f64]) {
@@ -209,14 +388,18 @@ impl Amg {
         // Restrict the residual: r_c = Pᵀ (r − A z).
         let mut az = vec![0.0; n];
         l.a.mul_vec(z, &mut az);
-        let mut rc = vec![0.0; l.n_coarse];
-        for i in 0..n {
-            rc[l.aggregate[i] as usize] += r[i] - az[i];
+        for (a, ri) in az.iter_mut().zip(r) {
+            *a = ri - *a;
         }
-        let mut zc = vec![0.0; l.n_coarse];
+        let nc = l.p.ncols();
+        let mut rc = vec![0.0; nc];
+        l.pt.mul_vec(&az, &mut rc);
+        let mut zc = vec![0.0; nc];
         self.cycle(level + 1, &rc, &mut zc);
-        for i in 0..n {
-            z[i] += OVER_CORRECTION * zc[l.aggregate[i] as usize];
+        let mut pz = vec![0.0; n];
+        l.p.mul_vec(&zc, &mut pz);
+        for (zi, c) in z.iter_mut().zip(&pz) {
+            *zi += c;
         }
         for _ in 0..SWEEPS {
             gauss_seidel(&l.a, &l.inv_diag, r, z, true);
@@ -227,10 +410,12 @@ impl Amg {
 /// One Gauss–Seidel sweep on A z = r, forward or backward (sequential, so deterministic).
 fn gauss_seidel(a: &CsrMatrix, inv_diag: &[f64], r: &[f64], z: &mut [f64], backward: bool) {
     let n = a.nrows();
+    let (row_ptr, col_idx, values) = a.raw();
     let mut step = |i: usize| {
+        let span = row_ptr[i]..row_ptr[i + 1];
         let mut s = r[i];
-        for (c, v) in a.row(i) {
-            s -= v * z[c];
+        for (&c, &v) in col_idx[span.clone()].iter().zip(&values[span]) {
+            s -= v * z[c as usize];
         }
         z[i] += s * inv_diag[i];
     };

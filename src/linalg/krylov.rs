@@ -1,5 +1,5 @@
-//! Jacobi-preconditioned BiCGSTAB (van der Vorst 1992) for the non-symmetric pressure Poisson
-//! system, via faer's `matrix_free::bicgstab` run sequentially over our parallel CSR product, so
+//! Right-preconditioned BiCGSTAB (van der Vorst 1992; Jacobi or smoothed-aggregation AMG) for
+//! the non-symmetric pressure Poisson system, via faer's `matrix_free::bicgstab` run sequentially over our parallel CSR product, so
 //! that the iterates are bitwise the same for any thread count.
 
 use super::{Amg, CsrMatrix};
@@ -14,7 +14,7 @@ use faer::{Col, Mat, Par};
 pub enum Preconditioner {
     /// The inverse diagonal.
     Jacobi,
-    /// One aggregation-AMG V-cycle ([`super::Amg`]), rebuilt for every matrix.
+    /// One smoothed-aggregation AMG V-cycle ([`super::Amg`]).
     Amg,
 }
 
@@ -27,6 +27,11 @@ pub struct KrylovOptions {
     pub relative_tolerance: f64,
     /// Give up (an error) after this many iterations.
     pub max_iterations: usize,
+    /// A caller that keeps one AMG hierarchy over a sequence of slowly changing matrices (the
+    /// PPE of successive time steps) rebuilds it every this many solves and in between only
+    /// puts the new matrix on its finest level ([`super::Amg::refresh_finest`]); 1 rebuilds
+    /// every time.
+    pub amg_rebuild_interval: usize,
 }
 
 impl Default for KrylovOptions {
@@ -35,6 +40,7 @@ impl Default for KrylovOptions {
             preconditioner: Preconditioner::Amg,
             relative_tolerance: 1e-8,
             max_iterations: 2000,
+            amg_rebuild_interval: 10,
         }
     }
 }
@@ -60,6 +66,33 @@ pub fn solve_bicgstab(
     x: &mut [f64],
     options: &KrylovOptions,
 ) -> Result<SolveInfo> {
+    check_system(a, b, x)?;
+    let diag = a.diagonal();
+    match options.preconditioner {
+        Preconditioner::Jacobi => {
+            let inv_diag: Col<f64> = Col::from_fn(a.nrows(), |i| 1.0 / diag[i]);
+            run_bicgstab(a, b, x, options, inv_diag.as_diagonal())
+        }
+        Preconditioner::Amg => run_bicgstab(a, b, x, options, &Amg::new(a)),
+    }
+}
+
+/// [`solve_bicgstab`] with an AMG hierarchy the caller keeps (built for `a` or for a nearby
+/// matrix of the same size, see [`KrylovOptions::amg_rebuild_interval`]); `options.preconditioner`
+/// is not consulted.
+pub fn solve_bicgstab_amg(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    options: &KrylovOptions,
+    amg: &Amg,
+) -> Result<SolveInfo> {
+    check_system(a, b, x)?;
+    run_bicgstab(a, b, x, options, amg)
+}
+
+/// Sizes match and the diagonal is non-zero and finite.
+fn check_system(a: &CsrMatrix, b: &[f64], x: &[f64]) -> Result<()> {
     let n = a.nrows();
     if a.ncols() != n || b.len() != n || x.len() != n {
         return Err(Error::invalid(
@@ -77,16 +110,10 @@ pub fn solve_bicgstab(
     if let Some(i) = diag.iter().position(|d| !(d.is_finite() && *d != 0.0)) {
         return Err(Error::invalid(
             format!("diagonal entry {i} of the matrix = {}", diag[i]),
-            "a non-zero finite diagonal (Jacobi preconditioner)",
+            "a non-zero finite diagonal (the preconditioners divide by it)",
         ));
     }
-    match options.preconditioner {
-        Preconditioner::Jacobi => {
-            let inv_diag: Col<f64> = Col::from_fn(n, |i| 1.0 / diag[i]);
-            run_bicgstab(a, b, x, options, inv_diag.as_diagonal())
-        }
-        Preconditioner::Amg => run_bicgstab(a, b, x, options, &Amg::new(a)),
-    }
+    Ok(())
 }
 
 fn run_bicgstab(
@@ -108,12 +135,15 @@ fn run_bicgstab(
         max_iters: options.max_iterations,
         ..Default::default()
     };
-    let right = IdentityPrecond { dim: n };
-    let mut buf = MemBuffer::new(bicgstab_scratch(precond, right, a, 1, Par::Seq));
+    // Right preconditioning (faer's second preconditioner argument): the iteration minimises
+    // the true residual and needs about half the iterations of the left-preconditioned form
+    // here (9 vs 20 on a cavity PPE).
+    let identity = IdentityPrecond { dim: n };
+    let mut buf = MemBuffer::new(bicgstab_scratch(identity, precond, a, 1, Par::Seq));
     let result = bicgstab(
         sol.as_mut(),
+        identity,
         precond,
-        right,
         a,
         rhs.as_ref(),
         params,
@@ -216,6 +246,7 @@ mod tests {
                 relative_tolerance: 1e-8,
                 max_iterations: 5000,
                 preconditioner: pc,
+                ..Default::default()
             };
             solve_bicgstab(&a, &b, &mut x, &opts).unwrap().iterations
         };
@@ -256,6 +287,7 @@ mod tests {
             relative_tolerance: 1e-12,
             max_iterations: 3,
             preconditioner: Preconditioner::Jacobi,
+            ..Default::default()
         };
         let e = solve_bicgstab(&a, &b, &mut x, &opts).unwrap_err();
         let msg = e.to_string();

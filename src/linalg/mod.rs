@@ -6,5 +6,5 @@ mod krylov;
 mod sparse;
 
 pub use amg::Amg;
-pub use krylov::{KrylovOptions, Preconditioner, SolveInfo, solve_bicgstab};
+pub use krylov::{KrylovOptions, Preconditioner, SolveInfo, solve_bicgstab, solve_bicgstab_amg};
 pub use sparse::CsrMatrix;

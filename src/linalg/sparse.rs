@@ -6,7 +6,10 @@ use faer::{MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 /// Rows per parallel work item of [`CsrMatrix::mul_vec`].
-const ROW_CHUNK: usize = 1024;
+const ROW_CHUNK: usize = 256;
+/// Below this many stored entries a product runs on the calling thread: waking the pool costs
+/// more than the product (the coarse AMG levels, small systems).
+const SEQUENTIAL_NNZ: usize = 200_000;
 
 /// A square or rectangular sparse matrix in CSR form: row i holds the entries
 /// `values[row_ptr[i]..row_ptr[i + 1]]` in the columns `col_idx[…]`.
@@ -85,22 +88,45 @@ impl CsrMatrix {
             .collect()
     }
 
+    /// The CSR arrays (row pointers, column indices, values), for tight loops over the rows.
+    pub(crate) fn raw(&self) -> (&[usize], &[u32], &[f64]) {
+        (&self.row_ptr, &self.col_idx, &self.values)
+    }
+
+    /// Multiplies row i by `s[i]` (a left diagonal scaling, D A).
+    pub fn scale_rows(&mut self, s: &[f64]) {
+        assert_eq!(s.len(), self.nrows(), "one factor per row");
+        for (i, &f) in s.iter().enumerate() {
+            for v in &mut self.values[self.row_ptr[i]..self.row_ptr[i + 1]] {
+                *v *= f;
+            }
+        }
+    }
+
     /// y = A x, each row summed in storage order (the same result for any thread count).
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.ncols, "x has one entry per column");
         assert_eq!(y.len(), self.nrows(), "y has one entry per row");
-        y.par_chunks_mut(ROW_CHUNK)
-            .enumerate()
-            .for_each(|(chunk, out)| {
-                for (k, yi) in out.iter_mut().enumerate() {
-                    let i = chunk * ROW_CHUNK + k;
-                    let mut s = 0.0;
-                    for p in self.row_ptr[i]..self.row_ptr[i + 1] {
-                        s += self.values[p] * x[self.col_idx[p] as usize];
-                    }
-                    *yi = s;
+        let rows = |chunk: usize, out: &mut [f64]| {
+            for (k, yi) in out.iter_mut().enumerate() {
+                let i = chunk * ROW_CHUNK + k;
+                let r = self.row_ptr[i]..self.row_ptr[i + 1];
+                let mut s = 0.0;
+                for (&c, &v) in self.col_idx[r.clone()].iter().zip(&self.values[r]) {
+                    s += v * x[c as usize];
                 }
-            });
+                *yi = s;
+            }
+        };
+        if self.nnz() < SEQUENTIAL_NNZ {
+            y.chunks_mut(ROW_CHUNK)
+                .enumerate()
+                .for_each(|(c, out)| rows(c, out));
+        } else {
+            y.par_chunks_mut(ROW_CHUNK)
+                .enumerate()
+                .for_each(|(c, out)| rows(c, out));
+        }
     }
 }
 

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 /// Particles per parallel work item. Fixed, so the work split (and with it every result)
 /// is the same whatever the number of threads.
-const CHUNK: usize = 2048;
+const CHUNK: usize = 256;
 
 /// Most cells allowed per particle before cells are enlarged (keeps memory O(N) for sparse
 /// or widely spread sets; larger cells are still correct, only slower).

@@ -6,7 +6,7 @@ use std::ops::Range;
 
 /// Particles per parallel work item in [`NeighbourGraph::par_fill_rows`]; fixed so that the
 /// split of work never depends on the thread count.
-const ROW_CHUNK: usize = 1024;
+const ROW_CHUNK: usize = 128;
 
 /// For every particle i, the particles j ≠ i with |x_j − x_i| < R (minimum image across
 /// periodic axes), stored as compressed sparse rows: the pairs of particle i occupy

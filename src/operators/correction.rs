@@ -42,17 +42,39 @@ pub fn correction_matrices<const D: usize>(
                 let grad = input.kernel.gradient(&(-d), d.norm());
                 a += (grad * input.volume[j as usize]) * d.transpose();
             }
-            let dyn_a = DMatrix::from_fn(D, D, |r, c| a[(r, c)]);
-            if min_singular_value(&dyn_a) < min_singular_value_limit(min_singular) {
+            if min_singular_value_small(&a) < min_singular_value_limit(min_singular) {
                 return (SMatrix::identity(), true);
             }
-            match dyn_a.try_inverse() {
-                Some(inv) => (SMatrix::from_fn(|r, c| inv[(r, c)]), false),
+            match a.try_inverse() {
+                Some(inv) => (inv, false),
                 None => (SMatrix::identity(), true),
             }
         })
         .unzip();
     CorrectionMatrices { matrix, fallback }
+}
+
+/// Smallest singular value of a D×D matrix: in 2D from the closed-form eigenvalues of AᵀA,
+/// in 3D from nalgebra's fixed-size SVD (0 when not finite).
+fn min_singular_value_small<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
+    if a.iter().any(|v| !v.is_finite()) {
+        return 0.0;
+    }
+    match D {
+        2 => {
+            let b = a.transpose() * a;
+            let (tr, det) = (
+                b[(0, 0)] + b[(1, 1)],
+                b[(0, 0)] * b[(1, 1)] - b[(0, 1)] * b[(1, 0)],
+            );
+            let disc = (tr * tr - 4.0 * det).max(0.0).sqrt();
+            (0.5 * (tr - disc)).max(0.0).sqrt()
+        }
+        3 => nalgebra::Matrix3::from_fn(|r, c| a[(r, c)])
+            .singular_values()
+            .min(),
+        _ => min_singular_value(&DMatrix::from_fn(D, D, |r, c| a[(r, c)])),
+    }
 }
 
 /// A limit of zero still rejects exactly singular matrices.

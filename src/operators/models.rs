@@ -107,7 +107,16 @@ impl<const D: usize> Operators<D> {
             .then(|| second_order(input, &correction, limits.max_second_order_condition));
         let gradient = match gradient {
             GradientModel::Standard => gradient_standard(input),
-            GradientModel::Corrected => gradient_corrected(input, &correction),
+            GradientModel::Corrected => match second.as_mut() {
+                Some(s) => std::mem::replace(
+                    &mut s.corrected_gradient,
+                    GradientStencil {
+                        weights: Vec::new(),
+                        fallback: Vec::new(),
+                    },
+                ),
+                None => gradient_corrected(input, &correction),
+            },
             GradientModel::SecondOrder => second.as_ref().expect("built above").gradient.clone(),
         };
         let laplacian = match laplacian {

@@ -26,12 +26,11 @@
 //! not exist (a corner of the cloud), since A is kept. The result is linear in φ_ji, so it is a
 //! stencil: with Kᵀ y = [0; e] the Laplacian weight is y·[G_ij; 2ω_ij q_ij].
 
-use super::laplacian::{LaplacianStencil, fill_standard_row};
+use super::laplacian::{LaplacianStencil, fill_standard_row, standard_weight};
 use super::small::inverse_with_condition;
 use super::taylor::{hessian_len, quadratic};
 use super::{CorrectionMatrices, GradientStencil, StencilInput};
-use nalgebra::{DMatrix, DVector, SVector};
-use rayon::prelude::*;
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 /// The 2nd-order gradient and Laplacian of one build.
 #[derive(Debug, Clone)]
@@ -40,6 +39,8 @@ pub struct SecondOrder<const D: usize> {
     pub gradient: GradientStencil<D>,
     /// 2nd-order Laplacian (exact for quadratics); falls back to the standard Laplacian.
     pub laplacian: LaplacianStencil,
+    /// The corrected (1st-order) gradient V_j L_i ∇_iW_ij, computed on the way.
+    pub corrected_gradient: GradientStencil<D>,
 }
 
 /// Per-pair quantities of the second-order system: G_ij, ω_ij, q_ij and d_ij.
@@ -99,42 +100,16 @@ fn assemble<const D: usize>(
     (m, c, b)
 }
 
-/// The coupled matrix of particle i, scaled to be dimensionless: the Hessian unknowns are
-/// multiplied by h and the Hessian equations by h, so every block is O(1) and the condition
-/// number measures the particle's neighbourhood, not the units.
-fn coupled_matrix<const D: usize>(
-    input: &StencilInput<D>,
-    correction: &CorrectionMatrices<D>,
-    i: usize,
-) -> DMatrix<f64> {
-    let nh = hessian_len(D);
-    let h = input.kernel.h();
-    let mut k = DMatrix::<f64>::zeros(D + nh, D + nh);
-    for p in pairs(input, correction, i) {
-        for r in 0..D {
-            for c in 0..D {
-                k[(r, c)] += p.g[r] * p.d[c];
-            }
-            for a in 0..nh {
-                k[(r, D + a)] += 0.5 * p.g[r] * p.q[a] / h;
-            }
-        }
-        for a in 0..nh {
-            let wq = p.omega * p.q[a];
-            for c in 0..D {
-                k[(D + a, c)] += 2.0 * wq * p.d[c] * h;
-            }
-            for e in 0..nh {
-                k[(D + a, D + e)] += wq * p.q[e];
-            }
-        }
-    }
-    k
-}
-
 /// The Laplacian selector e = [1, …, 1, 0, …] (the squares of the quadratic basis).
 fn laplacian_selector(d: usize) -> DVector<f64> {
     DVector::from_fn(hessian_len(d), |a, _| if a < d { 1.0 } else { 0.0 })
+}
+
+/// ‖A‖₁ of a fixed-size matrix: the largest absolute column sum.
+fn norm1<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    m.column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// The self-consistent 2nd-order gradient and full-inverse Laplacian (module docs): exact for
@@ -146,55 +121,121 @@ pub fn second_order<const D: usize>(
     correction: &CorrectionMatrices<D>,
     max_condition: f64,
 ) -> SecondOrder<D> {
+    match D {
+        2 => second_order_sized::<D, 5>(input, correction, max_condition),
+        3 => second_order_sized::<D, 9>(input, correction, max_condition),
+        _ => unreachable!("kernels exist for D = 2 and 3 only"),
+    }
+}
+
+/// [`second_order`] with the coupled system's size N = D + D(D+1)/2 as a constant, so that the
+/// per-particle matrix lives on the stack. The corrected kernel gradient G_ij is evaluated once
+/// per pair (it is the corrected-gradient stencil, returned too) and reused by both passes.
+fn second_order_sized<const D: usize, const N: usize>(
+    input: &StencilInput<D>,
+    correction: &CorrectionMatrices<D>,
+    max_condition: f64,
+) -> SecondOrder<D> {
     let graph = input.graph;
     let nh = hessian_len(D);
+    assert_eq!(N, D + nh, "coupled system size");
     let h = input.kernel.h();
-    // Right-hand sides of Kᵀ Y = E: column 0 selects the Laplacian, columns 1..=D the gradient,
-    // in the scaled unknowns (Hessian unknowns are h·D, so the Laplacian is e·(h D)/h).
-    let mut sel = DMatrix::<f64>::zeros(D + nh, 1 + D);
-    for a in 0..D {
-        sel[(D + a, 0)] = 1.0 / h;
-        sel[(a, 1 + a)] = 1.0;
-    }
-    let mut both = vec![(0.0, SVector::<f64, D>::zeros()); graph.num_pairs()];
-    let fallback = graph.par_fill_rows(&mut both, |i, row| {
+    // (Laplacian weight, 2nd-order gradient weight, corrected gradient weight G_ij) per pair.
+    type Weights<const D: usize> = (f64, SVector<f64, D>, SVector<f64, D>);
+    let mut all: Vec<Weights<D>> =
+        vec![(0.0, SVector::zeros(), SVector::zeros()); graph.num_pairs()];
+    let fallback = graph.par_fill_rows(&mut all, |i, row| {
         if !input.is_active(i) {
             return false;
         }
-        let k = coupled_matrix(input, correction, i);
-        let y = match inverse_with_condition(&k) {
-            Some((inv, cond)) if cond <= max_condition => Some(inv.transpose() * &sel),
-            _ => None,
+        let l = correction.matrix[i];
+        let nbrs = graph.neighbours_of(i);
+        let disp = graph.displacements_of(i);
+        // Pass 1: G_ij, and the scaled coupled matrix K (module docs; Hessian unknowns and
+        // equations scaled by h).
+        let mut k = SMatrix::<f64, N, N>::zeros();
+        for ((w, &j), d) in row.iter_mut().zip(nbrs).zip(disp) {
+            let r = d.norm();
+            let g = l * input.kernel.gradient(&(-d), r) * input.volume[j as usize];
+            w.2 = g;
+            let r2 = r * r;
+            let omega = d.dot(&g) / (r2 * r2);
+            let q = quadratic(d);
+            for a in 0..D {
+                for c in 0..D {
+                    k[(a, c)] += g[a] * d[c];
+                }
+                for e in 0..nh {
+                    k[(a, D + e)] += 0.5 * g[a] * q[e] / h;
+                }
+            }
+            for e in 0..nh {
+                let wq = omega * q[e];
+                for c in 0..D {
+                    k[(D + e, c)] += 2.0 * wq * d[c] * h;
+                }
+                for f in 0..nh {
+                    k[(D + e, D + f)] += wq * q[f];
+                }
+            }
+        }
+        let inverse = if k.iter().all(|v| v.is_finite()) {
+            k.try_inverse().filter(|inv| {
+                let cond = norm1(&k) * norm1(inv);
+                cond.is_finite() && cond <= max_condition
+            })
+        } else {
+            None
         };
-        match y {
-            Some(y) => {
-                for (w, p) in row.iter_mut().zip(pairs(input, correction, i)) {
-                    // Scaled right-hand-side entries of this pair: [G; 2ω q h].
-                    let weight = |col: usize| -> f64 {
-                        let mut t = 0.0;
-                        for r in 0..D {
-                            t += y[(r, col)] * p.g[r];
-                        }
-                        for a in 0..nh {
-                            t += y[(D + a, col)] * 2.0 * p.omega * p.q[a] * h;
-                        }
-                        t
-                    };
-                    *w = (weight(0), SVector::from_fn(|r, _| weight(1 + r)));
+        match inverse {
+            Some(inv) => {
+                // Rows of K⁻¹ selected by the Laplacian (scaled Hessian unknowns, ÷ h) and the
+                // gradient: the weight of pair j is that row · [G_ij; 2 ω_ij q_ij h].
+                let mut lap_row = [0.0; N];
+                let mut grad_rows = [[0.0; N]; D];
+                for c in 0..N {
+                    for a in 0..D {
+                        lap_row[c] += inv[(D + a, c)] / h;
+                    }
+                    for (a, gr) in grad_rows.iter_mut().enumerate() {
+                        gr[c] = inv[(a, c)];
+                    }
+                }
+                for (w, d) in row.iter_mut().zip(disp) {
+                    let g = w.2;
+                    let r2 = d.norm_squared();
+                    let omega = d.dot(&g) / (r2 * r2);
+                    let q = quadratic(d);
+                    let mut rhs = [0.0; N];
+                    for a in 0..D {
+                        rhs[a] = g[a];
+                    }
+                    for e in 0..nh {
+                        rhs[D + e] = 2.0 * omega * q[e] * h;
+                    }
+                    let dot = |v: &[f64; N]| v.iter().zip(&rhs).map(|(x, y)| x * y).sum::<f64>();
+                    w.0 = dot(&lap_row);
+                    w.1 = SVector::from_fn(|a, _| dot(&grad_rows[a]));
                 }
                 false
             }
             None => {
-                let mut lap = vec![0.0; row.len()];
-                fill_standard_row(input, i, &mut lap);
-                for ((w, p), l) in row.iter_mut().zip(pairs(input, correction, i)).zip(lap) {
-                    *w = (l, p.g);
+                for (w, (&j, d)) in row.iter_mut().zip(nbrs.iter().zip(disp)) {
+                    w.0 = standard_weight(input.kernel, input.volume[j as usize], d.norm());
+                    w.1 = w.2;
                 }
                 true
             }
         }
     });
-    let (lap, grad): (Vec<f64>, Vec<SVector<f64, D>>) = both.into_par_iter().unzip();
+    let mut lap = Vec::with_capacity(all.len());
+    let mut grad = Vec::with_capacity(all.len());
+    let mut corrected = Vec::with_capacity(all.len());
+    for (l, g, c) in all {
+        lap.push(l);
+        grad.push(g);
+        corrected.push(c);
+    }
     SecondOrder {
         gradient: GradientStencil {
             weights: grad,
@@ -203,6 +244,10 @@ pub fn second_order<const D: usize>(
         laplacian: LaplacianStencil {
             weights: lap,
             fallback,
+        },
+        corrected_gradient: GradientStencil {
+            weights: corrected,
+            fallback: correction.fallback.clone(),
         },
     }
 }

@@ -35,6 +35,8 @@ pub struct CavityConfig {
     pub alpha: f64,
     /// CFL number.
     pub cfl: f64,
+    /// Viscous number C_ν of the time-step limit Δt ≤ C_ν h²/ν.
+    pub viscous_number: f64,
     /// Stop at this time even if not steady.
     pub max_time: f64,
     /// Steady when the kinetic energy changes by less than this, relative, per unit time.
@@ -47,8 +49,9 @@ pub struct CavityConfig {
 
 impl CavityConfig {
     /// The default settings for a Reynolds number and resolution: Wendland C2, h = 1.5Δx,
-    /// 2nd-order Laplacian and corrected gradient, α = 0.01, CFL 0.2, shifting on, and a time
-    /// limit long enough for the flow to settle (30 at Re = 100, 60 at 400, 100 above).
+    /// 2nd-order Laplacian and corrected gradient, α = 0.01, CFL 0.5, viscous number 0.25, PPE
+    /// tolerance 10⁻⁶, shifting on, and a time limit for the flow to settle (15 at Re ≤ 100,
+    /// 40 above).
     pub fn new(re: u32, nx: usize) -> Self {
         CavityConfig {
             re,
@@ -58,14 +61,15 @@ impl CavityConfig {
             kernel: KernelKind::WendlandC2,
             h_over_dx: 1.5,
             alpha: 0.01,
-            cfl: 0.2,
+            cfl: 0.5,
+            viscous_number: 0.25,
             max_time: match re {
                 0..=100 => 15.0,
                 _ => 40.0,
             },
             steady_tolerance: 1e-6,
             krylov: KrylovOptions {
-                relative_tolerance: 1e-8,
+                relative_tolerance: 1e-6,
                 max_iterations: 5000,
                 ..KrylovOptions::default()
             },
@@ -173,6 +177,7 @@ pub fn build_cavity(cfg: &CavityConfig) -> Result<Isph<2>> {
         krylov: cfg.krylov,
         shifting: cfg.shifting,
         cfl: cfg.cfl,
+        viscous_number: cfg.viscous_number,
         ..IsphOptions::default()
     };
     let mut sim = Isph::new(particles, kernel, options)?;
@@ -228,7 +233,9 @@ fn ghia_column(text: &str, origin: &str, re: u32) -> Result<(Vec<f64>, Vec<f64>)
 }
 
 /// Errors against Ghia over the interior points (walls excluded): (RMS, max).
-fn errors(profile: &[ProfilePoint]) -> (f64, f64) {
+/// RMS and largest |ours − Ghia| over a profile's interior points (the wall points 0 and 1 are
+/// boundary conditions, not results).
+pub fn profile_errors(profile: &[ProfilePoint]) -> (f64, f64) {
     let inner: Vec<f64> = profile
         .iter()
         .filter(|p| p.s > 0.0 && p.s < 1.0)
@@ -317,8 +324,8 @@ pub fn run_cavity_with_state(
     }
     let wall_s = start.elapsed().as_secs_f64();
     let (u_profile, v_profile) = compare_with_ghia(&sim, cfg.re)?;
-    let (u_rms, u_max) = errors(&u_profile);
-    let (v_rms, v_max) = errors(&v_profile);
+    let (u_rms, u_max) = profile_errors(&u_profile);
+    let (v_rms, v_max) = profile_errors(&v_profile);
     let n = sim.particles.len();
     let result = CavityResult {
         benchmark: "cavity",
