@@ -108,11 +108,11 @@ impl<const D: usize> NeighbourSearch<D> {
         Ok(graph)
     }
 
-    /// Rebuilds `graph` for `positions` in place, reusing its allocations (what a time step
-    /// does: after the first step no memory is allocated or first touched).
+    /// Rebuilds `graph` for `positions` in place, reusing its CSR arrays (what a time step
+    /// does).
     ///
-    /// Two parallel passes over fixed chunks of particles: the first counts each particle's
-    /// neighbours, the second writes them into their CSR rows. Errors as [`Self::build`]; on an
+    /// One parallel pass over fixed chunks of particles scans each chunk's neighbours into a
+    /// buffer of its own; the buffers are concatenated in chunk order. Errors as [`Self::build`]; on an
     /// error `graph` is left empty.
     pub fn rebuild(
         &self,
@@ -154,50 +154,37 @@ impl<const D: usize> NeighbourSearch<D> {
             stencil: stencil::<D>(),
         };
 
-        // Pass 1: neighbour counts, then their prefix sum as row offsets.
-        graph.offsets.resize(n + 1, 0);
-        graph.offsets[1..]
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(chunk, out)| {
-                for (k, o) in out.iter_mut().enumerate() {
-                    let mut count = 0;
-                    scanner.for_each_neighbour(chunk * CHUNK + k, |_, _| count += 1);
-                    *o = count;
+        // One parallel pass: each chunk of particles scans its neighbours into its own
+        // buffers (rows in particle order, each row in scan order); the chunks are then copied
+        // one after the other into the CSR arrays, so the graph does not depend on the thread
+        // count or schedule.
+        let chunks: Vec<ChunkRows<D>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (start, end) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+                let mut counts = Vec::with_capacity(end - start);
+                let mut nb = Vec::with_capacity((end - start) * 32);
+                let mut d = Vec::with_capacity((end - start) * 32);
+                for i in start..end {
+                    let before = nb.len();
+                    scanner.for_each_neighbour(i, |j, dij| {
+                        nb.push(j);
+                        d.push(dij);
+                    });
+                    counts.push(nb.len() - before);
                 }
-            });
-        for i in 0..n {
-            graph.offsets[i + 1] += graph.offsets[i];
-        }
-        let total = graph.offsets[n];
-        graph.neighbours.resize(total, 0);
-        graph.displacements.resize(total, SVector::zeros());
-
-        // Pass 2: each chunk of particles fills its own contiguous slice of the rows.
-        let offsets = &graph.offsets;
-        let mut pieces = Vec::with_capacity(n.div_ceil(CHUNK));
-        let mut nb_rest = &mut graph.neighbours[..];
-        let mut d_rest = &mut graph.displacements[..];
-        for start in (0..n).step_by(CHUNK) {
-            let end = (start + CHUNK).min(n);
-            let len = offsets[end] - offsets[start];
-            let (nb, nb_tail) = nb_rest.split_at_mut(len);
-            let (d, d_tail) = d_rest.split_at_mut(len);
-            pieces.push((start, end, nb, d));
-            nb_rest = nb_tail;
-            d_rest = d_tail;
-        }
-        pieces.into_par_iter().for_each(|(start, end, nb, d)| {
-            let mut k = 0;
-            for i in start..end {
-                scanner.for_each_neighbour(i, |j, dij| {
-                    nb[k] = j;
-                    d[k] = dij;
-                    k += 1;
-                });
+                (counts, nb, d)
+            })
+            .collect();
+        graph.offsets.reserve(n);
+        for (counts, nb, d) in &chunks {
+            for &k in counts {
+                let last = *graph.offsets.last().expect("starts with 0");
+                graph.offsets.push(last + k);
             }
-            debug_assert_eq!(k, nb.len());
-        });
+            graph.neighbours.extend_from_slice(nb);
+            graph.displacements.extend_from_slice(d);
+        }
         Ok(())
     }
 
@@ -312,6 +299,9 @@ impl<const D: usize> CellIndex<D> {
         }
     }
 }
+
+/// One chunk's rows from the scan: neighbour counts, neighbour indices, displacements.
+type ChunkRows<const D: usize> = (Vec<usize>, Vec<u32>, Vec<SVector<f64, D>>);
 
 /// Offsets of the 3^(D−1) rows of cells around a cell: per-axis steps in {−1, 0, 1} along
 /// axes 1..D, with axis 0 (scanned as a run) left at 0.
