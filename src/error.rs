@@ -49,6 +49,14 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A case file has problems, each naming its key path and what is allowed.
+    #[error("{}: {} problem(s):\n  {}", file.display(), problems.len(), problems.join("\n  "))]
+    Case {
+        /// The case file.
+        file: std::path::PathBuf,
+        /// One line per problem: `key.path: what is wrong and what is allowed`.
+        problems: Vec<String>,
+    },
     /// Drawing a plot failed.
     #[error("plot {path}: {message}")]
     Plot {

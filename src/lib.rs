@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod boundary;
+pub mod case;
 pub mod error;
 pub mod fluid;
 pub mod io;
@@ -14,6 +15,7 @@ pub mod kernel;
 pub mod linalg;
 pub mod neighbours;
 pub mod operators;
+pub mod run;
 pub mod scene;
 pub mod validate;
 

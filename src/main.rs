@@ -31,6 +31,56 @@ enum Command {
     /// Time a fixed number of steps of the lid-driven cavity: particle-steps/s and the share of
     /// each phase (neighbours, operator weights, PPE assembly, PPE solve, rest).
     Bench(BenchArgs),
+    /// Run a case file: progress, ParaView frames (.pvd + .vtp), series.csv, checkpoints.
+    Run(RunArgs),
+    /// Validate a case file without running it: particle counts, Δt, steps, memory, problems.
+    Check(CheckArgs),
+    /// Write a commented example case: cavity, dam-break-2d, sloshing-tank.
+    New(NewArgs),
+    /// Draw PNG frames of a run's output (particles coloured by a field).
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The case file (TOML; see docs/case-format.md).
+    case: PathBuf,
+    /// Output folder (default: the case's simulation.output_dir).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue from a checkpoint.bin of this case.
+    #[arg(long)]
+    restart: Option<PathBuf>,
+    /// Print no progress (only the summary).
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// The case file.
+    case: PathBuf,
+}
+
+#[derive(Args)]
+struct NewArgs {
+    /// Template: cavity, dam-break-2d or sloshing-tank.
+    template: String,
+    /// Folder to write it into.
+    #[arg(default_value = ".")]
+    dir: PathBuf,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// A run's output folder (with its .pvd).
+    dir: PathBuf,
+    /// Colour the fluid by: velocity, pressure or density.
+    #[arg(long, default_value = "velocity")]
+    field: String,
+    /// Folder for the PNG frames (default: DIR/frames).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -153,7 +203,11 @@ struct Failure {
 impl From<anyhow::Error> for Failure {
     fn from(error: anyhow::Error) -> Self {
         let code = match error.downcast_ref::<ryushi::Error>() {
-            Some(ryushi::Error::InvalidInput { .. } | ryushi::Error::Io { .. }) => 2,
+            Some(
+                ryushi::Error::InvalidInput { .. }
+                | ryushi::Error::Io { .. }
+                | ryushi::Error::Case { .. },
+            ) => 2,
             _ => 1,
         };
         Failure { code, error }
@@ -182,7 +236,62 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
         Command::Bench(args) => bench(args),
+        Command::Run(args) => run_case(args),
+        Command::Check(args) => check_case(args),
+        Command::New(args) => new_case(args),
+        Command::Render(args) => render(args),
     }
+}
+
+fn run_case(args: RunArgs) -> Result<(), Failure> {
+    use ryushi::run::{ProgressMode, RunOptions};
+    let opts = RunOptions {
+        out: args.out,
+        restart: args.restart,
+        progress: if args.quiet {
+            ProgressMode::Quiet
+        } else {
+            ProgressMode::Auto
+        },
+    };
+    let s = ryushi::run::run_case(&args.case, &opts)
+        .with_context(|| format!("ryushi run {}", args.case.display()))?;
+    println!(
+        "done: {} steps to t = {:.6} s, {} particles, {} frames, {:.1} s wall ({:.3e} particle-steps/s, {:.1} PPE iterations per step); output in {}",
+        s.steps,
+        s.time,
+        s.particles,
+        s.frames,
+        s.wall_s,
+        s.particles as f64 * s.steps as f64 / s.wall_s.max(1e-9),
+        s.mean_ppe_iterations,
+        s.out.display()
+    );
+    Ok(())
+}
+
+fn check_case(args: CheckArgs) -> Result<(), Failure> {
+    // The errors name the case file and key themselves.
+    let report = ryushi::run::check_case(&args.case).map_err(anyhow::Error::new)?;
+    println!("{report}");
+    Ok(())
+}
+
+fn new_case(args: NewArgs) -> Result<(), Failure> {
+    let path =
+        ryushi::case::templates::write_template(&args.template, &args.dir).context("ryushi new")?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    use ryushi::io::render::{RenderField, render_run};
+    let field = RenderField::from_name(&args.field).context("ryushi render")?;
+    let out = args.out.unwrap_or_else(|| args.dir.join("frames"));
+    let files = render_run(&args.dir, field, &out)
+        .with_context(|| format!("ryushi render {}", args.dir.display()))?;
+    println!("wrote {} frames to {}", files.len(), out.display());
+    Ok(())
 }
 
 fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {

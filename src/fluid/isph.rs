@@ -559,3 +559,54 @@ fn vector_laplacian<const D: usize>(
         })
     })
 }
+
+impl<const D: usize> Isph<D> {
+    /// A copy of the state that the next steps depend on (see [`super::IsphState`]).
+    pub fn state(&self) -> super::IsphState<D> {
+        super::IsphState {
+            particles: self.particles.clone(),
+            time: self.time,
+            steps: self.steps,
+            last_acceleration: self.last_acceleration,
+            reference_density: self.reference_density.clone(),
+            wall_normal: self.wall_normal.clone(),
+        }
+    }
+
+    /// A solver that continues from `state` with the given kernel and settings: its next
+    /// steps are bitwise those of the solver the state was taken from (when the kernel and
+    /// settings are the same). Errors when the state's arrays do not match its particles.
+    pub fn from_state(
+        state: super::IsphState<D>,
+        kernel: Kernel,
+        options: IsphOptions<D>,
+    ) -> Result<Self> {
+        let n = state.particles.len();
+        if state.reference_density.len() != n || state.wall_normal.len() != n {
+            return Err(Error::invalid(
+                format!(
+                    "solver state with {n} particles, {} reference densities and {} wall normals",
+                    state.reference_density.len(),
+                    state.wall_normal.len()
+                ),
+                "one reference density and one wall normal per particle",
+            ));
+        }
+        if !(state.time.is_finite() && state.last_acceleration.is_finite()) {
+            return Err(Error::invalid(
+                format!(
+                    "solver state at time {} with last acceleration {}",
+                    state.time, state.last_acceleration
+                ),
+                "finite values",
+            ));
+        }
+        let mut sim = Isph::new(state.particles, kernel, options)?;
+        sim.time = state.time;
+        sim.steps = state.steps;
+        sim.last_acceleration = state.last_acceleration;
+        sim.reference_density = state.reference_density;
+        sim.wall_normal = state.wall_normal;
+        Ok(sim)
+    }
+}

@@ -3,6 +3,8 @@
 mod isph;
 mod ppe;
 mod shifting;
+mod state;
 
 pub use isph::{Isph, IsphOptions, PhaseTimes, StepReport};
 pub use shifting::Shifting;
+pub use state::IsphState;

@@ -1,3 +1,9 @@
-//! Outputs: PNG plots (and, in later issues, VTK/PVD particle files, CSV series, checkpoints).
+//! Outputs: ParaView particle files (`.vtp` + `.pvd`), checkpoints, atomic writes, PNG plots.
 
+pub mod atomic;
+pub mod base64;
+pub mod checkpoint;
 pub mod plot;
+pub mod render;
+pub mod series;
+pub mod vtk;

@@ -11,7 +11,7 @@ use std::sync::Once;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The font is compiled in; a failure here would be a broken build, not user input.
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)

@@ -1,0 +1,164 @@
+//! The validated case: every value checked and converted to the type the library uses, the
+//! same for 2D and 3D (vectors are `Vec<f64>` of the case's dimension).
+
+use crate::kernel::KernelKind;
+use crate::linalg::KrylovOptions;
+use crate::operators::{GradientModel, LaplacianModel};
+use std::path::PathBuf;
+
+/// A case, validated: every key present, every value in its range.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// The case file it came from.
+    pub file: PathBuf,
+    /// Case name.
+    pub name: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Particle spacing Δx (m).
+    pub spacing: f64,
+    /// Smoothing kernel.
+    pub kernel: KernelKind,
+    /// h/Δx.
+    pub smoothing_ratio: f64,
+    /// Simulated end time (s).
+    pub end_time: f64,
+    /// Body force per unit mass (m/s²).
+    pub gravity: Vec<f64>,
+    /// CFL number.
+    pub cfl: f64,
+    /// Largest time step (s).
+    pub max_dt: Option<f64>,
+    /// Simulated time between particle files (s).
+    pub output_interval: f64,
+    /// Output folder.
+    pub output_dir: PathBuf,
+    /// Checkpoint every this many steps.
+    pub checkpoint_steps: Option<u64>,
+    /// Checkpoint every this many wall-clock seconds.
+    pub checkpoint_seconds: f64,
+    /// Lattice origin (m).
+    pub lattice_origin: Vec<f64>,
+    /// Domain box (m), when given.
+    pub domain: Option<(Vec<f64>, Vec<f64>)>,
+    /// Periodic axes.
+    pub periodic: Vec<usize>,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// The fluid's material.
+    pub fluid: FluidMaterial,
+    /// Regions, in file order.
+    pub regions: Vec<RegionSpec>,
+    /// Probes, in file order.
+    pub probes: Vec<ProbeSpec>,
+}
+
+/// `[solver]`, validated.
+#[derive(Debug, Clone)]
+pub struct SolverSettings {
+    /// Laplacian model.
+    pub laplacian: LaplacianModel,
+    /// Gradient model.
+    pub gradient: GradientModel,
+    /// Relaxation α.
+    pub alpha: f64,
+    /// Shifting coefficient and cap, `None` for none.
+    pub shifting: Option<crate::fluid::Shifting>,
+    /// PPE solve settings.
+    pub krylov: KrylovOptions,
+    /// Kernel-sum threshold of a free-surface particle.
+    pub free_surface_threshold: f64,
+}
+
+/// The fluid: ISPH has one density and one viscosity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidMaterial {
+    /// ρ₀ (kg/m³).
+    pub density: f64,
+    /// ν (m²/s).
+    pub viscosity: f64,
+}
+
+/// What a region's particles are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RegionKind {
+    /// Fluid particles.
+    Fluid,
+    /// Wall (dummy) particles.
+    Wall,
+}
+
+/// A region, validated.
+#[derive(Debug, Clone)]
+pub struct RegionSpec {
+    /// Its name.
+    pub name: String,
+    /// Its key in the file, e.g. `regions[2]`.
+    pub key: String,
+    /// Fluid or wall.
+    pub kind: RegionKind,
+    /// The space it fills.
+    pub shape: ShapeSpec,
+    /// Initial (fluid) or prescribed (wall) velocity (m/s).
+    pub velocity: Vec<f64>,
+}
+
+/// A shape, validated (vectors have the case's dimension).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShapeSpec {
+    /// The axis-aligned box lower < x < upper.
+    Box {
+        /// Lower corner.
+        lower: Vec<f64>,
+        /// Upper corner.
+        upper: Vec<f64>,
+    },
+    /// The open disc (2D) or ball (3D) |x − center| < radius.
+    Ball {
+        /// Centre.
+        center: Vec<f64>,
+        /// Radius.
+        radius: f64,
+    },
+    /// A simple polygon (2D), inside by the even–odd rule.
+    Polygon {
+        /// Corners, in order.
+        vertices: Vec<[f64; 2]>,
+    },
+    /// `layers` lattice layers outside the box [lower, upper], corners included, except the
+    /// part straight across the `open` face.
+    BoxShell {
+        /// Lower corner of the box the shell surrounds.
+        lower: Vec<f64>,
+        /// Upper corner.
+        upper: Vec<f64>,
+        /// Layers, `None` for enough for a full kernel support.
+        layers: Option<usize>,
+        /// The open face `(axis, upper side)`.
+        open: Option<(usize, bool)>,
+    },
+    /// Inside any of the shapes.
+    Union(Vec<ShapeSpec>),
+    /// Inside the first shape and none of the others.
+    Difference(Vec<ShapeSpec>),
+}
+
+/// What a probe samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProbeQuantity {
+    /// Pressure (Pa).
+    Pressure,
+    /// Velocity (m/s), one column per component.
+    Velocity,
+}
+
+/// A probe, validated.
+#[derive(Debug, Clone)]
+pub struct ProbeSpec {
+    /// Column prefix.
+    pub name: String,
+    /// Where (m).
+    pub point: Vec<f64>,
+    /// What.
+    pub quantity: ProbeQuantity,
+}

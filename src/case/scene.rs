@@ -1,0 +1,346 @@
+//! Building the particle scene of a validated case: fill each region's shape with lattice
+//! particles, reject overlapping, empty or under-resolved regions, compute wall normals, and
+//! set up the ISPH solver's options.
+
+use super::model::ShapeSpec;
+use super::model::{Case, RegionKind};
+use super::shapes::{Lattice, MAX_LATTICE_POINTS, bounding_box, shell_layers, shell_normal};
+use super::validate::Problem;
+use crate::fluid::IsphOptions;
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourSearch;
+use crate::scene::{ParticleKind, Particles};
+use nalgebra::SVector;
+use std::collections::HashMap;
+
+/// Fewest fluid particles a region must have across each axis.
+pub const MIN_PARTICLES_ACROSS: i64 = 4;
+
+/// The particles of one region.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionCount {
+    /// Region name.
+    pub name: String,
+    /// Fluid or wall.
+    pub kind: RegionKind,
+    /// Particles made.
+    pub particles: usize,
+}
+
+/// A case turned into particles and solver settings, ready for [`crate::fluid::Isph::new`].
+#[derive(Debug, Clone)]
+pub struct Scene<const D: usize> {
+    /// All particles, regions in file order; ids 0, 1, … in that order.
+    pub particles: Particles<D>,
+    /// Outward wall normal per particle (zero for fluid).
+    pub wall_normal: Vec<SVector<f64, D>>,
+    /// Particles per region.
+    pub regions: Vec<RegionCount>,
+    /// The smoothing kernel, h = smoothing_ratio · Δx.
+    pub kernel: Kernel,
+    /// ISPH settings from the case.
+    pub options: IsphOptions<D>,
+    /// The box particles must stay in (m).
+    pub domain: (SVector<f64, D>, SVector<f64, D>),
+}
+
+fn vec_d<const D: usize>(v: &[f64]) -> SVector<f64, D> {
+    SVector::from_fn(|k, _| v[k])
+}
+
+/// The kernel of a case.
+pub fn case_kernel(case: &Case) -> Result<Kernel, Vec<Problem>> {
+    Kernel::new(
+        case.kernel,
+        case.smoothing_ratio * case.spacing,
+        case.dimension,
+    )
+    .map_err(|e| {
+        vec![Problem {
+            key: "simulation.spacing".into(),
+            message: e.to_string(),
+        }]
+    })
+}
+
+/// The ISPH settings of a case.
+pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
+    IsphOptions {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        gravity: vec_d(&case.gravity),
+        alpha: case.solver.alpha,
+        gradient: case.solver.gradient,
+        laplacian: case.solver.laplacian,
+        krylov: case.solver.krylov,
+        shifting: case.solver.shifting,
+        cfl: case.cfl,
+        max_dt: case.max_dt.unwrap_or(f64::INFINITY),
+        ..IsphOptions::default()
+    }
+}
+
+/// Fills the case's regions with particles (`D` must be `case.dimension`). Errors list every
+/// geometry problem: a region with no particles, regions that overlap, a fluid region fewer
+/// than [`MIN_PARTICLES_ACROSS`] particles across, a box shell thinner than the kernel
+/// support, particles or probes outside `[domain]`.
+pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>> {
+    assert_eq!(
+        case.dimension, D,
+        "build_scene called with the case's dimension"
+    );
+    let kernel = case_kernel(case)?;
+    let dx = case.spacing;
+    let needed = (kernel.support_radius() / dx - 1e-9).ceil() as usize;
+    let lattice = Lattice {
+        origin: case.lattice_origin.clone(),
+        spacing: dx,
+        default_layers: needed,
+    };
+    let mut problems = Vec::new();
+    let mut total = 0.0;
+    for r in &case.regions {
+        let (lo, hi) = bounding_box(&r.shape, &lattice);
+        total += lattice.count_in(&lo, &hi);
+        check_layers(
+            &r.shape,
+            &format!("{}.shape", r.key),
+            needed,
+            &lattice,
+            case,
+            &mut problems,
+        );
+    }
+    if total > MAX_LATTICE_POINTS {
+        problems.push(Problem {
+            key: "simulation.spacing".into(),
+            message: format!(
+                "{dx} m makes about {total:.2e} lattice points in the regions' bounding boxes: expected at most {MAX_LATTICE_POINTS:.0e} (a coarser spacing)"
+            ),
+        });
+        return Err(problems);
+    }
+    let mut owner: HashMap<Vec<i64>, usize> = HashMap::new();
+    let mut particles = Particles::<D>::new();
+    let mut normals: Vec<SVector<f64, D>> = Vec::new();
+    let mut has_normal: Vec<bool> = Vec::new();
+    let mut counts = Vec::new();
+    let volume = dx.powi(D as i32);
+    let rho0 = case.fluid.density;
+    for (ri, r) in case.regions.iter().enumerate() {
+        let cells = lattice.fill(&r.shape);
+        if cells.is_empty() {
+            problems.push(Problem {
+                key: format!("{}.shape", r.key),
+                message: format!(
+                    "region `{}` makes no particles at spacing {dx} m: expected a shape that contains lattice points (larger than the spacing, inside the lattice origin + (i + ½)Δx)",
+                    r.name
+                ),
+            });
+        }
+        let mut overlaps: HashMap<usize, (usize, Vec<f64>)> = HashMap::new();
+        let kind = match r.kind {
+            RegionKind::Fluid => ParticleKind::Fluid,
+            RegionKind::Wall => ParticleKind::Wall,
+        };
+        let (mut lo, mut hi) = (vec![i64::MAX; D], vec![i64::MIN; D]);
+        let mut made = 0;
+        for c in cells {
+            if let Some(&other) = owner.get(&c) {
+                let e = overlaps.entry(other).or_insert((0, lattice.point(&c)));
+                e.0 += 1;
+                continue;
+            }
+            for k in 0..D {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+            let x = lattice.point(&c);
+            let i = particles.push(vec_d(&x), kind, volume, rho0);
+            particles.velocity[i] = vec_d(&r.velocity);
+            let n = if kind == ParticleKind::Wall {
+                shell_normal(&r.shape, &x)
+            } else {
+                None
+            };
+            has_normal.push(n.is_some() || kind == ParticleKind::Fluid);
+            normals.push(n.map_or(SVector::zeros(), |n| vec_d(&n)));
+            owner.insert(c, ri);
+            made += 1;
+        }
+        let mut ov: Vec<_> = overlaps.into_iter().collect();
+        ov.sort_by_key(|(o, _)| *o);
+        for (other, (count, x)) in ov {
+            let o = &case.regions[other];
+            problems.push(Problem {
+                key: format!("{}.shape", r.key),
+                message: format!(
+                    "region `{}` ({:?}) overlaps {} (`{}`, {:?}) at {count} lattice points, e.g. {x:?}: expected regions that do not overlap (cut one out with a `difference` shape)",
+                    r.name, r.kind, o.key, o.name, o.kind
+                ),
+            });
+        }
+        if r.kind == RegionKind::Fluid && made > 0 {
+            if let Some(k) = (0..D).find(|&k| hi[k] - lo[k] + 1 < MIN_PARTICLES_ACROSS) {
+                problems.push(Problem {
+                    key: "simulation.spacing".into(),
+                    message: format!(
+                        "{dx} m is too coarse for {} (`{}`): {} particle(s) across axis {k}; expected at least {MIN_PARTICLES_ACROSS}",
+                        r.key,
+                        r.name,
+                        hi[k] - lo[k] + 1
+                    ),
+                });
+            }
+        }
+        counts.push(RegionCount {
+            name: r.name.clone(),
+            kind: r.kind,
+            particles: made,
+        });
+    }
+    let margin = kernel.support_radius();
+    let domain = match &case.domain {
+        Some((l, u)) => (vec_d::<D>(l), vec_d::<D>(u)),
+        None => {
+            let mut lo = SVector::<f64, D>::repeat(f64::INFINITY);
+            let mut hi = SVector::<f64, D>::repeat(f64::NEG_INFINITY);
+            for x in &particles.position {
+                lo = lo.inf(x);
+                hi = hi.sup(x);
+            }
+            (lo.add_scalar(-margin), hi.add_scalar(margin))
+        }
+    };
+    if case.domain.is_some() {
+        if let Some(i) = (0..particles.len()).find(|&i| !inside(&particles.position[i], &domain)) {
+            problems.push(Problem {
+                key: "domain".into(),
+                message: format!(
+                    "particle {i} at {:?} is outside [domain.lower, domain.upper]: expected a domain that holds every region",
+                    particles.position[i].as_slice()
+                ),
+            });
+        }
+    }
+    for (i, p) in case.probes.iter().enumerate() {
+        if !inside(&vec_d::<D>(&p.point), &domain) {
+            problems.push(Problem {
+                key: format!("probes[{i}].point"),
+                message: format!(
+                    "{:?} is outside the domain: expected a point inside it",
+                    p.point
+                ),
+            });
+        }
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    estimate_normals(&particles, &mut normals, &has_normal, &kernel);
+    Ok(Scene {
+        particles,
+        wall_normal: normals,
+        regions: counts,
+        kernel,
+        options: case_options(case),
+        domain,
+    })
+}
+
+/// Whether `x` lies in the closed box `domain`.
+pub fn inside<const D: usize>(
+    x: &SVector<f64, D>,
+    domain: &(SVector<f64, D>, SVector<f64, D>),
+) -> bool {
+    (0..D).all(|k| x[k] >= domain.0[k] && x[k] <= domain.1[k])
+}
+
+/// A box shell thinner than the kernel support leaves fluid near the wall without a full
+/// support: reported as a problem at its `layers` key.
+fn check_layers(
+    shape: &ShapeSpec,
+    key: &str,
+    needed: usize,
+    lattice: &Lattice,
+    case: &Case,
+    problems: &mut Vec<Problem>,
+) {
+    match shape {
+        ShapeSpec::BoxShell { layers, .. } => {
+            let l = shell_layers(*layers, lattice);
+            if l < needed {
+                problems.push(Problem {
+                    key: format!("{key}.layers"),
+                    message: format!(
+                        "{l} is too few: the kernel support ({} × h, h/Δx = {}) needs at least {needed} wall layers",
+                        case.kernel.support_factor(),
+                        case.smoothing_ratio
+                    ),
+                });
+            }
+        }
+        ShapeSpec::Union(parts) | ShapeSpec::Difference(parts) => {
+            for (i, p) in parts.iter().enumerate() {
+                check_layers(
+                    p,
+                    &format!("{key}.shapes[{i}]"),
+                    needed,
+                    lattice,
+                    case,
+                    problems,
+                );
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Outward normals of wall particles whose shape gives none: the kernel-weighted mean
+/// direction from the fluid particles within one support, n_w ∝ Σ_f W_wf (x_w − x_f); zero
+/// where no fluid is that near (the PPE then extrapolates the pressure hydrostatically).
+fn estimate_normals<const D: usize>(
+    p: &Particles<D>,
+    normals: &mut [SVector<f64, D>],
+    has_normal: &[bool],
+    kernel: &Kernel,
+) {
+    if has_normal.iter().all(|&h| h) {
+        return;
+    }
+    let Ok(search) = NeighbourSearch::<D>::new(kernel.support_radius()) else {
+        return;
+    };
+    let Ok(graph) = search.build(&p.position) else {
+        return;
+    };
+    for i in (0..p.len()).filter(|&i| !has_normal[i]) {
+        let mut n = SVector::<f64, D>::zeros();
+        for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+            if p.kind[j as usize] == ParticleKind::Fluid {
+                // d = x_j − x_i: the wall's outward normal points away from the fluid.
+                n -= d * kernel.w(d.norm());
+            }
+        }
+        let len = n.norm();
+        normals[i] = if len > 0.0 { n / len } else { SVector::zeros() };
+    }
+}
+
+/// Particles of each kind in a set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ParticleKindCount {
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Wall particles.
+    pub wall: usize,
+}
+
+impl ParticleKindCount {
+    /// Counts the fluid and wall particles of `p`.
+    pub fn of<const D: usize>(p: &Particles<D>) -> Self {
+        let fluid = p.kind.iter().filter(|&&k| k == ParticleKind::Fluid).count();
+        let wall = p.kind.iter().filter(|&&k| k == ParticleKind::Wall).count();
+        ParticleKindCount { fluid, wall }
+    }
+}

@@ -1,0 +1,169 @@
+//! The serde schema of a TOML case file: what each table and key is, its SI unit and default
+//! (`docs/case-format.md` documents the same keys for users). Values are checked afterwards by
+//! [`super::validate`]; unknown keys are rejected while parsing.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A whole case file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// `[simulation]`: dimension, resolution, kernel, time and output settings.
+    pub simulation: Simulation,
+    /// `[domain]`: the box particles must stay in, and periodic axes.
+    #[serde(default)]
+    pub domain: Domain,
+    /// `[solver]`: the pressure-projection method and its numerics.
+    #[serde(default)]
+    pub solver: Solver,
+    /// `[materials.NAME]`: named materials, referred to by regions.
+    #[serde(default)]
+    pub materials: BTreeMap<String, Material>,
+    /// `[[regions]]`: what fills space with particles.
+    #[serde(default)]
+    pub regions: Vec<Region>,
+    /// `[[probes]]`: points where a quantity is written to `series.csv` every step.
+    #[serde(default)]
+    pub probes: Vec<Probe>,
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Case name: names the `.pvd` file and the default output folder (default: the file's
+    /// stem).
+    pub name: Option<String>,
+    /// 2 or 3.
+    pub dimension: i64,
+    /// Particle spacing Δx (m), > 0.
+    pub spacing: f64,
+    /// h/Δx, in [1, 3] (default 1.5).
+    pub smoothing_ratio: Option<f64>,
+    /// Smoothing kernel name (default `wendland_c2`).
+    pub kernel: Option<String>,
+    /// Simulated time to reach (s), > 0.
+    pub end_time: f64,
+    /// Body force per unit mass (m/s²), one component per axis (default zero).
+    pub gravity: Option<Vec<f64>>,
+    /// CFL number in (0, 1] (default 0.2).
+    pub cfl: Option<f64>,
+    /// Largest time step (s), > 0 (default: none).
+    pub max_dt: Option<f64>,
+    /// Simulated time between particle files (s), > 0 (default end_time / 20).
+    pub output_interval: Option<f64>,
+    /// Output folder (default `out/NAME`), relative to the working directory.
+    pub output_dir: Option<String>,
+    /// Write `checkpoint.bin` every this many steps (default: 0, by wall time only).
+    pub checkpoint_steps: Option<i64>,
+    /// Write `checkpoint.bin` every this many wall-clock seconds, > 0 (default 600).
+    pub checkpoint_seconds: Option<f64>,
+    /// Origin of the particle lattice (m): particles sit at origin + (i + ½)Δx (default zero).
+    pub lattice_origin: Option<Vec<f64>>,
+}
+
+/// `[domain]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Lower corner (m) of the box particles must stay in (default: the particles' bounding box
+    /// less one kernel support).
+    pub lower: Option<Vec<f64>>,
+    /// Upper corner (m) (default: the particles' bounding box plus one kernel support).
+    pub upper: Option<Vec<f64>>,
+    /// Periodic axes, by name (`"x"`, `"y"`, `"z"`), over [lower, upper) of the domain.
+    pub periodic: Option<Vec<String>>,
+}
+
+/// `[solver]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// `isph` (the only method so far).
+    pub method: Option<String>,
+    /// Laplacian of the PPE and the viscous term (default `2nd`).
+    pub laplacian: Option<String>,
+    /// Gradient of ∇p and ∇·u* (default `corrected`).
+    pub gradient: Option<String>,
+    /// Density-invariance relaxation α ≥ 0 (default 0.01).
+    pub alpha: Option<f64>,
+    /// Fickian shifting coefficient C ≥ 0, 0 for none (default 0.2).
+    pub shifting: Option<f64>,
+    /// Largest shift per step in units of h, > 0 (default 0.2).
+    pub shifting_cap: Option<f64>,
+    /// Relative residual of the PPE solve, in (0, 1) (default 1e-8).
+    pub tolerance: Option<f64>,
+    /// Iteration limit of the PPE solve, ≥ 1 (default 2000).
+    pub max_iterations: Option<i64>,
+    /// `amg` or `jacobi` (default `amg`).
+    pub preconditioner: Option<String>,
+    /// Kernel-sum threshold in (0, 1) below which a fluid particle is on a free surface
+    /// (default 0.9).
+    pub free_surface_threshold: Option<f64>,
+}
+
+/// `[materials.NAME]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Density ρ₀ (kg/m³), > 0 (default 1000).
+    pub density: Option<f64>,
+    /// Kinematic viscosity ν (m²/s), ≥ 0 (default 1e-6).
+    pub viscosity: Option<f64>,
+    /// Viscosity model: `newtonian` (default).
+    pub model: Option<String>,
+}
+
+/// `[[regions]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Name used in messages and `check` (default `region N`).
+    pub name: Option<String>,
+    /// `fluid` or `wall` (`rigid`, `solid`, `inflow`, `outflow` are reserved).
+    pub kind: String,
+    /// Material name (default: the only material, or built-in water).
+    pub material: Option<String>,
+    /// The space the region fills.
+    pub shape: Shape,
+    /// Initial velocity of fluid, prescribed velocity of a wall (m/s) (default zero).
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// A shape: which keys apply depends on `type` (see `docs/case-format.md`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shape {
+    /// `box`, `circle`, `sphere`, `polygon`, `box_shell`, `union` or `difference`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Lower corner (m): `box`, `box_shell`.
+    pub lower: Option<Vec<f64>>,
+    /// Upper corner (m): `box`, `box_shell`.
+    pub upper: Option<Vec<f64>>,
+    /// Centre (m): `circle`, `sphere`.
+    pub center: Option<Vec<f64>>,
+    /// Radius (m): `circle`, `sphere`.
+    pub radius: Option<f64>,
+    /// Corners (m), in order: `polygon`.
+    pub vertices: Option<Vec<Vec<f64>>>,
+    /// Wall layers outside the box: `box_shell` (default: enough for a full kernel support).
+    pub layers: Option<i64>,
+    /// A side left open: `box_shell`, one of `x-`, `x+`, `y-`, `y+`, `z-`, `z+`, `top`.
+    pub open: Option<String>,
+    /// The shapes combined: `union` (all of them), `difference` (the first less the rest).
+    pub shapes: Option<Vec<Shape>>,
+}
+
+/// `[[probes]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// Column name prefix in `series.csv`.
+    pub name: String,
+    /// Where (m).
+    pub point: Vec<f64>,
+    /// `pressure` or `velocity`.
+    pub quantity: String,
+}

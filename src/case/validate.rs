@@ -1,0 +1,749 @@
+//! Value checks of a parsed case file: every number finite and in its physical range, every
+//! name one of the allowed ones, every vector of the case's dimension. All problems are
+//! collected (not only the first), each naming its key path and what is allowed.
+
+use super::model::{
+    Case, FluidMaterial, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec, ShapeSpec,
+    SolverSettings,
+};
+use super::parse::closest;
+use super::schema::{CaseFile, Shape};
+use crate::fluid::Shifting;
+use crate::kernel::KernelKind;
+use crate::linalg::{KrylovOptions, Preconditioner};
+use crate::operators::{GradientModel, LaplacianModel};
+use std::path::Path;
+
+/// One thing wrong with a case: its key path and what would be accepted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// The key path, e.g. `regions[1].shape.radius`.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
+/// Region kinds reserved for later solvers.
+const RESERVED_KINDS: [&str; 4] = ["rigid", "solid", "inflow", "outflow"];
+
+/// Collects problems while reading values.
+struct Checker {
+    problems: Vec<Problem>,
+}
+
+impl Checker {
+    fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.problems.push(Problem {
+            key: key.into(),
+            message: message.into(),
+        });
+    }
+
+    /// A float that must be finite and satisfy `ok`; `allowed` says what is accepted.
+    fn number(&mut self, key: &str, v: f64, ok: bool, allowed: &str) -> f64 {
+        if !(v.is_finite() && ok) {
+            self.push(key, format!("{v} is not allowed: expected {allowed}"));
+        }
+        v
+    }
+
+    /// A vector of `dim` finite components.
+    fn vector(&mut self, key: &str, v: &[f64], dim: usize, unit: &str) -> Vec<f64> {
+        if v.len() != dim {
+            self.push(
+                key,
+                format!(
+                    "has {} components; dimension = {dim} needs {dim} ({unit})",
+                    v.len()
+                ),
+            );
+            return vec![0.0; dim];
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            self.push(
+                key,
+                format!("component {x} is not allowed: expected finite values ({unit})"),
+            );
+        }
+        v.to_vec()
+    }
+
+    /// A name from `allowed`, with the closest one suggested.
+    fn name<T: Copy>(
+        &mut self,
+        key: &str,
+        given: &str,
+        options: &[T],
+        name: fn(T) -> &'static str,
+    ) -> Option<T> {
+        if let Some(o) = options.iter().copied().find(|&o| name(o) == given) {
+            return Some(o);
+        }
+        let allowed: Vec<&str> = options.iter().map(|&o| name(o)).collect();
+        let hint = closest(given, &allowed)
+            .map(|c| format!("did you mean `{c}`? "))
+            .unwrap_or_default();
+        self.push(
+            key,
+            format!(
+                "`{given}` is not allowed: {hint}expected one of {}",
+                allowed.join(", ")
+            ),
+        );
+        None
+    }
+}
+
+fn axis_name(k: usize) -> &'static str {
+    ["x", "y", "z"][k.min(2)]
+}
+
+/// Checks every value of `raw` (read from `file`) and returns the validated case, or every
+/// problem found.
+pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> {
+    let mut c = Checker {
+        problems: Vec::new(),
+    };
+    let s = &raw.simulation;
+    let dim = match s.dimension {
+        2 | 3 => s.dimension as usize,
+        d => {
+            c.push(
+                "simulation.dimension",
+                format!("{d} is not allowed: expected 2 or 3"),
+            );
+            2
+        }
+    };
+    let name = s.name.clone().unwrap_or_else(|| {
+        file.file_stem()
+            .map_or("case".into(), |n| n.to_string_lossy().into_owned())
+    });
+    if name.is_empty() || name.contains(['/', '\\']) {
+        c.push(
+            "simulation.name",
+            format!("`{name}` is not allowed: expected a non-empty name without / or \\"),
+        );
+    }
+    let spacing = c.number(
+        "simulation.spacing",
+        s.spacing,
+        s.spacing > 0.0,
+        "a positive length (m)",
+    );
+    let smoothing_ratio = c.number(
+        "simulation.smoothing_ratio",
+        s.smoothing_ratio.unwrap_or(1.5),
+        (1.0..=3.0).contains(&s.smoothing_ratio.unwrap_or(1.5)),
+        "h/Δx in [1, 3]",
+    );
+    let kernel = c
+        .name(
+            "simulation.kernel",
+            s.kernel.as_deref().unwrap_or("wendland_c2"),
+            &KernelKind::ALL,
+            KernelKind::name,
+        )
+        .unwrap_or(KernelKind::WendlandC2);
+    let end_time = c.number(
+        "simulation.end_time",
+        s.end_time,
+        s.end_time > 0.0,
+        "a positive time (s)",
+    );
+    let gravity = match &s.gravity {
+        Some(g) => c.vector("simulation.gravity", g, dim, "m/s²"),
+        None => vec![0.0; dim],
+    };
+    let cfl = s.cfl.unwrap_or(0.2);
+    let cfl = c.number(
+        "simulation.cfl",
+        cfl,
+        cfl > 0.0 && cfl <= 1.0,
+        "a number in (0, 1]",
+    );
+    let max_dt = s
+        .max_dt
+        .map(|v| c.number("simulation.max_dt", v, v > 0.0, "a positive time (s)"));
+    let output_interval = s.output_interval.unwrap_or(end_time / 20.0);
+    let output_interval = c.number(
+        "simulation.output_interval",
+        output_interval,
+        output_interval > 0.0,
+        "a positive time (s)",
+    );
+    let output_dir = s
+        .output_dir
+        .clone()
+        .unwrap_or_else(|| format!("out/{name}"))
+        .into();
+    let checkpoint_steps = match s.checkpoint_steps {
+        None | Some(0) => None,
+        Some(n) if n > 0 => Some(n as u64),
+        Some(n) => {
+            c.push(
+                "simulation.checkpoint_steps",
+                format!("{n} is not allowed: expected a step count ≥ 0 (0: by wall time only)"),
+            );
+            None
+        }
+    };
+    let cs = s.checkpoint_seconds.unwrap_or(600.0);
+    let checkpoint_seconds = c.number(
+        "simulation.checkpoint_seconds",
+        cs,
+        cs > 0.0,
+        "a positive wall-clock time (s)",
+    );
+    let lattice_origin = match &s.lattice_origin {
+        Some(o) => c.vector("simulation.lattice_origin", o, dim, "m"),
+        None => vec![0.0; dim],
+    };
+
+    // [domain]
+    let d = &raw.domain;
+    let domain = match (&d.lower, &d.upper) {
+        (Some(l), Some(u)) => {
+            let l = c.vector("domain.lower", l, dim, "m");
+            let u = c.vector("domain.upper", u, dim, "m");
+            if l.iter().zip(&u).any(|(a, b)| a >= b) {
+                c.push(
+                    "domain.upper",
+                    "must exceed domain.lower on every axis".to_string(),
+                );
+            }
+            Some((l, u))
+        }
+        (None, None) => None,
+        (Some(_), None) => {
+            c.push(
+                "domain.upper",
+                "missing: give both domain.lower and domain.upper",
+            );
+            None
+        }
+        (None, Some(_)) => {
+            c.push(
+                "domain.lower",
+                "missing: give both domain.lower and domain.upper",
+            );
+            None
+        }
+    };
+    let mut periodic = Vec::new();
+    for (i, a) in d.periodic.iter().flatten().enumerate() {
+        let key = format!("domain.periodic[{i}]");
+        match (0..dim).find(|&k| axis_name(k) == a) {
+            Some(k) => {
+                if domain.is_none() {
+                    c.push(key, "a periodic axis needs domain.lower and domain.upper");
+                } else {
+                    periodic.push(k);
+                }
+            }
+            None => c.push(
+                key,
+                format!(
+                    "`{a}` is not allowed: expected an axis name of dimension {dim} ({})",
+                    (0..dim).map(axis_name).collect::<Vec<_>>().join(", ")
+                ),
+            ),
+        }
+    }
+
+    // [solver]
+    let sv = &raw.solver;
+    let method = sv.method.as_deref().unwrap_or("isph");
+    if method != "isph" {
+        c.push(
+            "solver.method",
+            format!("`{method}` is not allowed: expected isph (the only method so far)"),
+        );
+    }
+    let laplacian = c
+        .name(
+            "solver.laplacian",
+            sv.laplacian.as_deref().unwrap_or("2nd"),
+            &LaplacianModel::ALL,
+            LaplacianModel::name,
+        )
+        .unwrap_or(LaplacianModel::SecondOrder);
+    let gradient = c
+        .name(
+            "solver.gradient",
+            sv.gradient.as_deref().unwrap_or("corrected"),
+            &GradientModel::ALL,
+            GradientModel::name,
+        )
+        .unwrap_or(GradientModel::Corrected);
+    let alpha = sv.alpha.unwrap_or(0.01);
+    let alpha = c.number("solver.alpha", alpha, alpha >= 0.0, "a relaxation ≥ 0");
+    let coefficient = sv.shifting.unwrap_or(0.2);
+    let coefficient = c.number(
+        "solver.shifting",
+        coefficient,
+        coefficient >= 0.0,
+        "a coefficient ≥ 0 (0: no shifting)",
+    );
+    let cap = sv.shifting_cap.unwrap_or(0.2);
+    let cap = c.number(
+        "solver.shifting_cap",
+        cap,
+        cap > 0.0,
+        "a positive fraction of h",
+    );
+    let tolerance = sv.tolerance.unwrap_or(1e-8);
+    let tolerance = c.number(
+        "solver.tolerance",
+        tolerance,
+        tolerance > 0.0 && tolerance < 1.0,
+        "a relative residual in (0, 1)",
+    );
+    let max_iterations = match sv.max_iterations.unwrap_or(2000) {
+        n if n >= 1 => n as usize,
+        n => {
+            c.push(
+                "solver.max_iterations",
+                format!("{n} is not allowed: expected at least 1"),
+            );
+            1
+        }
+    };
+    const PRECONDITIONERS: [Preconditioner; 2] = [Preconditioner::Amg, Preconditioner::Jacobi];
+    let preconditioner = c
+        .name(
+            "solver.preconditioner",
+            sv.preconditioner.as_deref().unwrap_or("amg"),
+            &PRECONDITIONERS,
+            |p| match p {
+                Preconditioner::Amg => "amg",
+                Preconditioner::Jacobi => "jacobi",
+            },
+        )
+        .unwrap_or(Preconditioner::Amg);
+    let fst = sv.free_surface_threshold.unwrap_or(0.9);
+    let free_surface_threshold = c.number(
+        "solver.free_surface_threshold",
+        fst,
+        fst > 0.0 && fst < 1.0,
+        "a kernel-sum fraction in (0, 1)",
+    );
+    let solver = SolverSettings {
+        laplacian,
+        gradient,
+        alpha,
+        shifting: (coefficient > 0.0).then_some(Shifting { coefficient, cap }),
+        krylov: KrylovOptions {
+            preconditioner,
+            relative_tolerance: tolerance,
+            max_iterations,
+        },
+        free_surface_threshold,
+    };
+
+    // [materials]
+    let mut materials = std::collections::BTreeMap::new();
+    for (mname, m) in &raw.materials {
+        let key = format!("materials.{mname}");
+        let density = m.density.unwrap_or(1000.0);
+        let density = c.number(
+            &format!("{key}.density"),
+            density,
+            density > 0.0,
+            "a positive density (kg/m³)",
+        );
+        let viscosity = m.viscosity.unwrap_or(1e-6);
+        let viscosity = c.number(
+            &format!("{key}.viscosity"),
+            viscosity,
+            viscosity >= 0.0,
+            "a kinematic viscosity ≥ 0 (m²/s)",
+        );
+        match m.model.as_deref().unwrap_or("newtonian") {
+            "newtonian" => {}
+            other => c.push(
+                format!("{key}.model"),
+                format!(
+                    "`{other}` is not supported yet: expected newtonian (non-Newtonian models come later)"
+                ),
+            ),
+        }
+        materials.insert(mname.clone(), FluidMaterial { density, viscosity });
+    }
+    if materials.is_empty() {
+        materials.insert(
+            "water".to_string(),
+            FluidMaterial {
+                density: 1000.0,
+                viscosity: 1e-6,
+            },
+        );
+    }
+
+    // [[regions]]
+    let mut regions = Vec::new();
+    let mut fluid: Option<(String, FluidMaterial)> = None;
+    if raw.regions.is_empty() {
+        c.push(
+            "regions",
+            "no regions: expected at least one [[regions]] of kind fluid",
+        );
+    }
+    for (i, r) in raw.regions.iter().enumerate() {
+        let key = format!("regions[{i}]");
+        let rname = r.name.clone().unwrap_or_else(|| format!("region {i}"));
+        let kind = match r.kind.as_str() {
+            "fluid" => Some(RegionKind::Fluid),
+            "wall" => Some(RegionKind::Wall),
+            k if RESERVED_KINDS.contains(&k) => {
+                c.push(
+                    format!("{key}.kind"),
+                    format!("`{k}` regions are not supported yet: expected fluid or wall"),
+                );
+                None
+            }
+            k => {
+                let all = ["fluid", "wall", "rigid", "solid", "inflow", "outflow"];
+                let hint = closest(k, &all)
+                    .map(|s| format!("did you mean `{s}`? "))
+                    .unwrap_or_default();
+                c.push(
+                    format!("{key}.kind"),
+                    format!("`{k}` is not allowed: {hint}expected fluid or wall"),
+                );
+                None
+            }
+        };
+        let mat = match &r.material {
+            Some(m) => match materials.get(m) {
+                Some(v) => Some((m.clone(), *v)),
+                None => {
+                    let names: Vec<&String> = materials.keys().collect();
+                    let hint = closest(m, &names)
+                        .map(|s| format!("did you mean `{s}`? "))
+                        .unwrap_or_default();
+                    c.push(
+                        format!("{key}.material"),
+                        format!(
+                            "`{m}` is not a material of this case: {hint}expected one of {}",
+                            materials.keys().cloned().collect::<Vec<_>>().join(", ")
+                        ),
+                    );
+                    None
+                }
+            },
+            None if materials.len() == 1 => materials.iter().next().map(|(k, v)| (k.clone(), *v)),
+            None => {
+                if kind == Some(RegionKind::Fluid) {
+                    c.push(
+                        format!("{key}.material"),
+                        "missing: this case has several materials, so a fluid region must name one",
+                    );
+                }
+                None
+            }
+        };
+        if let (Some(RegionKind::Fluid), Some((mname, m))) = (kind, &mat) {
+            match &fluid {
+                None => fluid = Some((mname.clone(), *m)),
+                Some((first, f)) if f != m => c.push(
+                    format!("{key}.material"),
+                    format!(
+                        "`{mname}` differs from `{first}` of an earlier fluid region: the ISPH solver takes one fluid material per case"
+                    ),
+                ),
+                _ => {}
+            }
+        }
+        let shape = shape_spec(&mut c, &r.shape, &format!("{key}.shape"), dim);
+        let velocity = match &r.velocity {
+            Some(v) => c.vector(&format!("{key}.velocity"), v, dim, "m/s"),
+            None => vec![0.0; dim],
+        };
+        if let (Some(kind), Some(shape)) = (kind, shape) {
+            regions.push(RegionSpec {
+                name: rname,
+                key,
+                kind,
+                shape,
+                velocity,
+            });
+        }
+    }
+    if !raw.regions.is_empty() && !raw.regions.iter().any(|r| r.kind == "fluid") {
+        c.push("regions", "no region of kind fluid: expected at least one");
+    }
+
+    // [[probes]]
+    let mut probes = Vec::new();
+    for (i, p) in raw.probes.iter().enumerate() {
+        let key = format!("probes[{i}]");
+        let point = c.vector(&format!("{key}.point"), &p.point, dim, "m");
+        const QUANTITIES: [ProbeQuantity; 2] = [ProbeQuantity::Pressure, ProbeQuantity::Velocity];
+        let quantity = c.name(
+            &format!("{key}.quantity"),
+            &p.quantity,
+            &QUANTITIES,
+            |q| match q {
+                ProbeQuantity::Pressure => "pressure",
+                ProbeQuantity::Velocity => "velocity",
+            },
+        );
+        if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
+            c.push(
+                format!("{key}.name"),
+                "expected a non-empty name without commas or quotes (it heads a CSV column)",
+            );
+        }
+        if let Some(quantity) = quantity {
+            probes.push(ProbeSpec {
+                name: p.name.clone(),
+                point,
+                quantity,
+            });
+        }
+    }
+
+    if !c.problems.is_empty() {
+        return Err(c.problems);
+    }
+    Ok(Case {
+        file: file.to_path_buf(),
+        name,
+        dimension: dim,
+        spacing,
+        kernel,
+        smoothing_ratio,
+        end_time,
+        gravity,
+        cfl,
+        max_dt,
+        output_interval,
+        output_dir,
+        checkpoint_steps,
+        checkpoint_seconds,
+        lattice_origin,
+        domain,
+        periodic,
+        solver,
+        fluid: fluid.map(|f| f.1).unwrap_or(FluidMaterial {
+            density: 1000.0,
+            viscosity: 1e-6,
+        }),
+        regions,
+        probes,
+    })
+}
+
+/// Checks one shape: the keys of its type present, the others absent, vectors of the case's
+/// dimension, positive sizes.
+fn shape_spec(c: &mut Checker, s: &Shape, key: &str, dim: usize) -> Option<ShapeSpec> {
+    let given: Vec<(&str, bool)> = vec![
+        ("lower", s.lower.is_some()),
+        ("upper", s.upper.is_some()),
+        ("center", s.center.is_some()),
+        ("radius", s.radius.is_some()),
+        ("vertices", s.vertices.is_some()),
+        ("layers", s.layers.is_some()),
+        ("open", s.open.is_some()),
+        ("shapes", s.shapes.is_some()),
+    ];
+    const TYPES: [&str; 7] = [
+        "box",
+        "circle",
+        "sphere",
+        "polygon",
+        "box_shell",
+        "union",
+        "difference",
+    ];
+    let (required, optional): (&[&str], &[&str]) = match s.kind.as_str() {
+        "box" => (&["lower", "upper"], &[]),
+        "circle" | "sphere" => (&["center", "radius"], &[]),
+        "polygon" => (&["vertices"], &[]),
+        "box_shell" => (&["lower", "upper"], &["layers", "open"]),
+        "union" | "difference" => (&["shapes"], &[]),
+        other => {
+            let hint = closest(other, &TYPES)
+                .map(|t| format!("did you mean `{t}`? "))
+                .unwrap_or_default();
+            c.push(
+                format!("{key}.type"),
+                format!(
+                    "`{other}` is not allowed: {hint}expected one of {}",
+                    TYPES.join(", ")
+                ),
+            );
+            return None;
+        }
+    };
+    let mut ok = true;
+    for (k, present) in &given {
+        if *present && !required.contains(k) && !optional.contains(k) {
+            c.push(
+                format!("{key}.{k}"),
+                format!(
+                    "is not a key of a `{}` shape: expected {}",
+                    s.kind,
+                    required
+                        .iter()
+                        .chain(optional)
+                        .map(|k| format!("`{k}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+            ok = false;
+        }
+        if !*present && required.contains(k) {
+            c.push(
+                format!("{key}.{k}"),
+                format!("missing: a `{}` shape needs it", s.kind),
+            );
+            ok = false;
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let corners = |c: &mut Checker| {
+        let lower = c.vector(&format!("{key}.lower"), s.lower.as_deref()?, dim, "m");
+        let upper = c.vector(&format!("{key}.upper"), s.upper.as_deref()?, dim, "m");
+        if lower.iter().zip(&upper).any(|(a, b)| a >= b) {
+            c.push(
+                format!("{key}.upper"),
+                format!(
+                    "{upper:?} is not allowed: expected to exceed lower {lower:?} on every axis"
+                ),
+            );
+            return None;
+        }
+        Some((lower, upper))
+    };
+    match s.kind.as_str() {
+        "box" => corners(c).map(|(lower, upper)| ShapeSpec::Box { lower, upper }),
+        "circle" | "sphere" => {
+            let want = if dim == 2 { "circle" } else { "sphere" };
+            if s.kind != want {
+                c.push(
+                    format!("{key}.type"),
+                    format!(
+                        "`{}` is not allowed in dimension {dim}: expected `{want}`",
+                        s.kind
+                    ),
+                );
+                return None;
+            }
+            let center = c.vector(&format!("{key}.center"), s.center.as_deref()?, dim, "m");
+            let r = s.radius?;
+            let radius = c.number(
+                &format!("{key}.radius"),
+                r,
+                r > 0.0,
+                "a positive length (m)",
+            );
+            Some(ShapeSpec::Ball { center, radius })
+        }
+        "polygon" => {
+            if dim != 2 {
+                c.push(
+                    format!("{key}.type"),
+                    "`polygon` is a 2D shape: expected box, sphere, box_shell, union or difference in 3D",
+                );
+                return None;
+            }
+            let v = s.vertices.as_ref()?;
+            if v.len() < 3 {
+                c.push(
+                    format!("{key}.vertices"),
+                    format!("has {} corners: expected at least 3", v.len()),
+                );
+                return None;
+            }
+            let mut vertices = Vec::new();
+            for (i, p) in v.iter().enumerate() {
+                let p = c.vector(&format!("{key}.vertices[{i}]"), p, 2, "m");
+                vertices.push([p[0], p[1]]);
+            }
+            Some(ShapeSpec::Polygon { vertices })
+        }
+        "box_shell" => {
+            let (lower, upper) = corners(c)?;
+            let layers = match s.layers {
+                None => None,
+                Some(n) if (1..=64).contains(&n) => Some(n as usize),
+                Some(n) => {
+                    c.push(
+                        format!("{key}.layers"),
+                        format!("{n} is not allowed: expected 1 to 64 layers"),
+                    );
+                    return None;
+                }
+            };
+            let open = match s.open.as_deref() {
+                None => None,
+                Some("top") => Some((dim - 1, true)),
+                Some(o) => {
+                    let found = (0..dim)
+                        .flat_map(|k| [(k, false), (k, true)])
+                        .find(|&(k, up)| {
+                            o == format!("{}{}", axis_name(k), if up { "+" } else { "-" })
+                        });
+                    if found.is_none() {
+                        let mut names: Vec<String> = (0..dim)
+                            .flat_map(|k| {
+                                [format!("{}-", axis_name(k)), format!("{}+", axis_name(k))]
+                            })
+                            .collect();
+                        names.push("top".into());
+                        c.push(
+                            format!("{key}.open"),
+                            format!("`{o}` is not allowed: expected one of {}", names.join(", ")),
+                        );
+                        return None;
+                    }
+                    found
+                }
+            };
+            Some(ShapeSpec::BoxShell {
+                lower,
+                upper,
+                layers,
+                open,
+            })
+        }
+        _ => {
+            let list = s.shapes.as_ref()?;
+            let need = if s.kind == "union" { 1 } else { 2 };
+            if list.len() < need {
+                c.push(
+                    format!("{key}.shapes"),
+                    format!(
+                        "has {} shapes: a `{}` needs at least {need}",
+                        list.len(),
+                        s.kind
+                    ),
+                );
+                return None;
+            }
+            let parts: Vec<Option<ShapeSpec>> = list
+                .iter()
+                .enumerate()
+                .map(|(i, sub)| shape_spec(c, sub, &format!("{key}.shapes[{i}]"), dim))
+                .collect();
+            let parts: Option<Vec<ShapeSpec>> = parts.into_iter().collect();
+            let parts = parts?;
+            Some(if s.kind == "union" {
+                ShapeSpec::Union(parts)
+            } else {
+                ShapeSpec::Difference(parts)
+            })
+        }
+    }
+}

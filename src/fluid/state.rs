@@ -1,0 +1,25 @@
+//! The complete evolving state of an ISPH simulation, separated from its settings, so that a
+//! run can be checkpointed and continued bit for bit.
+
+use crate::scene::Particles;
+use nalgebra::SVector;
+
+/// Everything an [`super::Isph`] carries from one step to the next, beyond its settings (the
+/// kernel and [`super::IsphOptions`], which come from the case): restoring it with
+/// [`super::Isph::from_state`] makes the following steps bitwise the same as in the run it
+/// was taken from.
+#[derive(Debug, Clone)]
+pub struct IsphState<const D: usize> {
+    /// The particles, pressure included (the warm start of the next pressure solve).
+    pub particles: Particles<D>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Largest fluid acceleration of the last step (m/s²), which enters the next Δt.
+    pub last_acceleration: f64,
+    /// Each particle's initial summation density (the target of the α term, kg/m³).
+    pub reference_density: Vec<f64>,
+    /// Outward wall normal at each particle (zero for fluid particles).
+    pub wall_normal: Vec<SVector<f64, D>>,
+}

@@ -1,0 +1,384 @@
+//! The time loop of `ryushi run`: case → scene → ISPH solver → frames, series, checkpoints,
+//! with blow-up detection that keeps the last good state.
+
+use super::free_surface::free_surface_particle;
+use super::probes::{probe_columns, sample_probes};
+use super::progress::{Progress, ProgressMode};
+use crate::case::{Case, build_scene, case_error};
+use crate::fluid::{Isph, IsphState, StepReport};
+use crate::io::checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
+use crate::io::series::SeriesWriter;
+use crate::io::vtk::{frame_name, write_pvd, write_vtp};
+use crate::scene::{ParticleKind, Particles};
+use crate::{Error, Result};
+use nalgebra::SVector;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to run a case.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output folder (default: the case's `simulation.output_dir`).
+    pub out: Option<PathBuf>,
+    /// Continue from this checkpoint.
+    pub restart: Option<PathBuf>,
+    /// Progress display.
+    pub progress: ProgressMode,
+}
+
+/// What a finished run did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// The output folder.
+    pub out: PathBuf,
+    /// Steps taken in total (including those before a restart).
+    pub steps: usize,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Particle frames in the `.pvd`.
+    pub frames: usize,
+    /// Particles.
+    pub particles: usize,
+    /// Wall-clock seconds of this invocation's time loop.
+    pub wall_s: f64,
+    /// Mean PPE iterations per step (this invocation).
+    pub mean_ppe_iterations: f64,
+}
+
+/// The output files of a run.
+struct Outputs {
+    dir: PathBuf,
+    pvd: PathBuf,
+    frames: Vec<(f64, String)>,
+}
+
+impl Outputs {
+    fn frame<const D: usize>(&mut self, p: &Particles<D>, time: f64, step: usize) -> Result<()> {
+        let name = frame_name(self.frames.len());
+        write_vtp(&self.dir.join(&name), p, time, step)?;
+        self.frames.push((time, name));
+        write_pvd(&self.pvd, &self.frames)
+    }
+
+    fn checkpoint<const D: usize>(
+        &self,
+        case: &Case,
+        state: IsphState<D>,
+        next: f64,
+    ) -> Result<()> {
+        write_checkpoint(
+            &self.dir.join("checkpoint.bin"),
+            &Checkpoint {
+                case_name: case.name.clone(),
+                state,
+                frames: self.frames.iter().map(|f| f.0).collect(),
+                next_output: next,
+            },
+        )
+    }
+}
+
+fn series_columns(case: &Case) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "time",
+        "step",
+        "dt",
+        "kinetic_energy",
+        "fluid_mass",
+        "fluid_volume",
+        "max_speed",
+        "ppe_iterations",
+        "ppe_residual",
+        "max_divergence",
+        "density_error",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    c.extend(probe_columns(&case.probes, case.dimension));
+    c
+}
+
+/// One series row: the step report's diagnostics, Σ m and Σ m/ρ of the fluid, the probes.
+fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec<f64> {
+    let p = &sim.particles;
+    let (mut mass, mut volume) = (0.0, 0.0);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+        mass += p.mass[i];
+        volume += p.mass[i] / p.density[i];
+    }
+    let mut row = vec![
+        r.time,
+        r.step as f64,
+        r.dt,
+        r.kinetic_energy,
+        mass,
+        volume,
+        r.max_speed,
+        r.ppe_iterations as f64,
+        r.ppe_residual,
+        r.max_divergence,
+        r.density_error,
+    ];
+    row.extend(sample_probes(
+        &case.probes,
+        p,
+        sim.kernel(),
+        sim.options().density,
+    ));
+    row
+}
+
+/// The report of the state before the first step (no step taken yet).
+fn initial_report<const D: usize>(sim: &Isph<D>) -> StepReport {
+    let p = &sim.particles;
+    let (mut ke, mut umax) = (0.0f64, 0.0f64);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+        let s = p.velocity[i].norm();
+        ke += 0.5 * p.mass[i] * s * s;
+        umax = umax.max(s);
+    }
+    StepReport {
+        step: sim.steps,
+        time: sim.time,
+        dt: 0.0,
+        max_speed: umax,
+        kinetic_energy: ke,
+        max_divergence: 0.0,
+        density_error: 0.0,
+        ppe_iterations: 0,
+        ppe_residual: 0.0,
+        fallbacks: 0,
+        phases: Default::default(),
+    }
+}
+
+fn fmt_point<const D: usize>(x: &SVector<f64, D>) -> String {
+    let c: Vec<String> = x.iter().map(|v| format!("{v:.6e}")).collect();
+    format!("({})", c.join(", "))
+}
+
+/// A problem in the state after a step: a fluid particle with a non-finite position or
+/// density, or outside the domain. Names the particle id and position.
+fn state_problem<const D: usize>(
+    p: &Particles<D>,
+    domain: &(SVector<f64, D>, SVector<f64, D>),
+) -> Option<String> {
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+        let x = &p.position[i];
+        if x.iter().any(|v| !v.is_finite()) || !p.density[i].is_finite() {
+            return Some(format!(
+                "non-finite position or density at particle id {} (x = {})",
+                p.id[i],
+                fmt_point(x)
+            ));
+        }
+        if !crate::case::scene::inside(x, domain) {
+            return Some(format!(
+                "particle id {} left the domain [{}, {}]: x = {}, |u| = {:.3e} m/s",
+                p.id[i],
+                fmt_point(&domain.0),
+                fmt_point(&domain.1),
+                fmt_point(x),
+                p.velocity[i].norm()
+            ));
+        }
+    }
+    None
+}
+
+/// The fastest fluid particle, named in a message when a step fails without one.
+fn fastest<const D: usize>(p: &Particles<D>) -> String {
+    let best = (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+        .max_by(|&a, &b| p.velocity[a].norm().total_cmp(&p.velocity[b].norm()));
+    match best {
+        Some(i) => format!(
+            "; fastest fluid particle id {} at x = {}, |u| = {:.3e} m/s",
+            p.id[i],
+            fmt_point(&p.position[i]),
+            p.velocity[i].norm()
+        ),
+        None => String::new(),
+    }
+}
+
+/// Runs `case` (`D` = its dimension) to its end time.
+pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
+    if let Some(&k) = case.periodic.first() {
+        return Err(Error::invalid(
+            format!(
+                "{}: domain.periodic (axis {k}): periodic axes are not supported by the ISPH solver yet",
+                case.file.display()
+            ),
+            "a case without periodic axes",
+        ));
+    }
+    let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
+    let domain = scene.domain;
+    let kernel = scene.kernel;
+    let options = scene.options.clone();
+    let mut sim = Isph::new(scene.particles, kernel, options.clone())?;
+    sim.set_wall_normals(scene.wall_normal)?;
+    if let Some((i, fill)) = free_surface_particle(&sim, case.solver.free_surface_threshold) {
+        return Err(Error::invalid(
+            format!(
+                "{}: free surfaces are not supported yet (issue 5): fluid particle id {} at x = {} has a kernel support filled to {fill:.2} (< solver.free_surface_threshold = {})",
+                case.file.display(),
+                sim.particles.id[i],
+                fmt_point(&sim.particles.position[i]),
+                case.solver.free_surface_threshold
+            ),
+            "fluid enclosed by walls (free-surface detection comes with issue 5)",
+        ));
+    }
+    let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let mut out = Outputs {
+        pvd: dir.join(format!("{}.pvd", case.name)),
+        dir: dir.clone(),
+        frames: Vec::new(),
+    };
+    let columns = series_columns(case);
+    let series_path = dir.join("series.csv");
+    let interval = case.output_interval;
+    let mut next_output;
+    let mut series;
+    match &opts.restart {
+        Some(file) => {
+            let c = read_checkpoint::<D>(file)?;
+            let fresh = &sim.particles;
+            let restored = &c.state.particles;
+            if c.case_name != case.name
+                || restored.len() != fresh.len()
+                || restored.kind != fresh.kind
+                || restored.id != fresh.id
+            {
+                return Err(Error::invalid(
+                    format!(
+                        "--restart {}: checkpoint of case `{}` with {} particles",
+                        file.display(),
+                        c.case_name,
+                        restored.len()
+                    ),
+                    format!(
+                        "a checkpoint of this case (`{}`, {} particles of the same kinds)",
+                        case.name,
+                        fresh.len()
+                    ),
+                ));
+            }
+            out.frames = c
+                .frames
+                .iter()
+                .enumerate()
+                .map(|(k, &t)| (t, frame_name(k)))
+                .collect();
+            next_output = c.next_output;
+            sim = Isph::from_state(c.state, kernel, options)?;
+            write_pvd(&out.pvd, &out.frames)?;
+            series = SeriesWriter::resume(&series_path, &columns, sim.steps)?;
+        }
+        None => {
+            series = SeriesWriter::create(&series_path, &columns)?;
+            series.row(&series_row(case, &sim, &initial_report(&sim)))?;
+            out.frame(&sim.particles, sim.time, sim.steps)?;
+            next_output = interval;
+        }
+    }
+    let n = sim.particles.len();
+    let mut progress = Progress::new(opts.progress, sim.time, sim.steps, case.end_time, n);
+    progress.line(&format!(
+        "{}: {} particles, {}D, to t = {} s; output in {}",
+        case.name,
+        n,
+        D,
+        case.end_time,
+        dir.display()
+    ));
+    let start = Instant::now();
+    let start_steps = sim.steps;
+    let mut last_checkpoint = Instant::now();
+    let mut iterations = 0usize;
+    // A relative tolerance, so that a time reached up to rounding (0.1 + 0.1 + 0.1) counts.
+    while sim.time < case.end_time * (1.0 - 1e-12) {
+        let good = sim.state();
+        let failure = match sim.step() {
+            Ok(r) => match state_problem(&sim.particles, &domain) {
+                Some(m) => Some((r.step, r.time, m)),
+                None => {
+                    iterations += r.ppe_iterations;
+                    series.row(&series_row(case, &sim, &r))?;
+                    let due = sim.time >= next_output * (1.0 - 1e-12);
+                    if due {
+                        out.frame(&sim.particles, sim.time, sim.steps)?;
+                        series.flush()?;
+                        next_output = ((sim.time / interval + 1e-9).floor() + 1.0) * interval;
+                    }
+                    let by_steps = case
+                        .checkpoint_steps
+                        .is_some_and(|k| sim.steps as u64 % k == 0);
+                    if by_steps
+                        || last_checkpoint.elapsed().as_secs_f64() >= case.checkpoint_seconds
+                    {
+                        out.checkpoint(case, sim.state(), next_output)?;
+                        last_checkpoint = Instant::now();
+                    }
+                    progress.update(&r, due);
+                    None
+                }
+            },
+            Err(Error::StepFailed {
+                step,
+                time,
+                message,
+            }) => Some((step, time, format!("{message}{}", fastest(&good.particles)))),
+            Err(e) => Some((
+                good.steps + 1,
+                good.time,
+                format!("{e}{}", fastest(&good.particles)),
+            )),
+        };
+        if let Some((step, time, message)) = failure {
+            progress.finish();
+            series.flush()?;
+            let vtp = dir.join("last_good.vtp");
+            write_vtp(&vtp, &good.particles, good.time, good.steps)?;
+            let (gs, gt) = (good.steps, good.time);
+            out.checkpoint(case, good, next_output)?;
+            return Err(Error::StepFailed {
+                step,
+                time,
+                message: format!(
+                    "{message}. Last good state (step {gs}, t = {gt:.6e} s) written to {} and {}",
+                    vtp.display(),
+                    dir.join("checkpoint.bin").display()
+                ),
+            });
+        }
+    }
+    progress.finish();
+    if out.frames.last().map(|f| f.0) != Some(sim.time) {
+        out.frame(&sim.particles, sim.time, sim.steps)?;
+    }
+    series.flush()?;
+    out.checkpoint(case, sim.state(), next_output)?;
+    let taken = sim.steps - start_steps;
+    Ok(RunSummary {
+        out: dir,
+        steps: sim.steps,
+        time: sim.time,
+        frames: out.frames.len(),
+        particles: n,
+        wall_s: start.elapsed().as_secs_f64(),
+        mean_ppe_iterations: iterations as f64 / taken.max(1) as f64,
+    })
+}
+
+/// The output folder a case would use.
+pub fn output_dir(case: &Case, out: Option<&Path>) -> PathBuf {
+    out.map_or_else(|| case.output_dir.clone(), Path::to_path_buf)
+}
