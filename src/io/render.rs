@@ -173,12 +173,14 @@ fn draw_frame(
     }))
     .map_err(|e| plot_error(path, e))?;
     let style = ("sans-serif", 13).into_font();
+    // backend_coord is in image pixels; drawing on `bar` is relative to its corner.
+    let (bx, by) = bar.get_base_pixel();
     for k in 0..=4 {
         let v = range.0 + span * k as f64 / 4.0;
         let (px, py) = cb.backend_coord(&(1.0, v));
         bar.draw(&Text::new(
             format!("{v:.3e}"),
-            (px + 4, py - 7),
+            (px - bx + 4, py - by - 7),
             style.clone(),
         ))
         .map_err(|e| plot_error(path, e))?;
