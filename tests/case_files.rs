@@ -60,6 +60,7 @@ fn a_misspelt_key_suggests_the_closest_valid_one() {
 fn the_examples_check_cleanly_and_the_free_surface_ones_say_run_refuses_them() {
     for (file, free_surface) in [
         ("examples/cavity.toml", false),
+        ("examples/couette.toml", false),
         ("examples/dam_break_2d.toml", true),
         ("examples/sloshing_tank.toml", true),
     ] {
@@ -81,7 +82,7 @@ fn the_examples_check_cleanly_and_the_free_surface_ones_say_run_refuses_them() {
 fn new_writes_every_template_which_checks_and_refuses_to_overwrite() {
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path().to_str().expect("UTF-8");
-    for t in ["cavity", "dam-break-2d", "sloshing-tank"] {
+    for t in ["cavity", "dam-break-2d", "sloshing-tank", "couette"] {
         let (code, out, err) = ryushi(&["new", t, d]);
         assert_eq!(code, 0, "{t}: {err}");
         let file = out.trim().strip_prefix("wrote ").expect("names the file");

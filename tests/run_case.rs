@@ -271,3 +271,75 @@ fn render_draws_one_png_per_frame() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("velocity"), "{err}");
 }
+
+/// Start-up of plane Couette flow between a wall at rest (y = 0) and one sliding at U (y = H):
+/// u(y, t) = U y/H − Σₙ (2U/(nπ)) (−1)ⁿ⁺¹ sin(nπy/H) exp(−ν n²π² t/H²) (separation of
+/// variables; e.g. Pozrikidis, "Introduction to Theoretical and Computational Fluid Dynamics").
+fn couette(y: f64, t: f64, u: f64, h: f64, nu: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut v = u * y / h;
+    for n in 1..200 {
+        let n = n as f64;
+        let sign = if n as u64 % 2 == 1 { 1.0 } else { -1.0 };
+        v -= 2.0 * u / (n * pi)
+            * sign
+            * (n * pi * y / h).sin()
+            * (-nu * n * n * pi * pi * t / (h * h)).exp();
+    }
+    v
+}
+
+#[test]
+fn a_periodic_couette_start_up_matches_the_analytic_series_and_restarts_bit_for_bit() {
+    let case = "examples/couette.toml";
+    let dir = tempfile::tempdir().expect("temp dir");
+    run_ok(&["run", case, "--out", s(dir.path()), "--quiet"]);
+    let series = std::fs::read_to_string(dir.path().join("series.csv")).expect("series");
+    let header: Vec<&str> = series.lines().next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect("a column");
+    let last: Vec<f64> = series
+        .lines()
+        .last()
+        .expect("a row")
+        .split(',')
+        .map(|v| v.parse().expect("a number"))
+        .collect();
+    let (t, u_mid, v_mid) = (last[col("time")], last[col("mid_u")], last[col("mid_v")]);
+    // U = 0.1 m/s, H = 0.5 m, ν = 0.01 m²/s, probe at y = H/2 (examples/couette.toml).
+    let exact = couette(0.25, t, 0.1, 0.5, 0.01);
+    assert!(
+        (u_mid - exact).abs() < 0.01 * 0.1,
+        "u(H/2, {t}) = {u_mid}, exact {exact}"
+    );
+    assert!(v_mid.abs() < 0.01 * 0.1, "v(H/2) = {v_mid}");
+    // Every fluid particle stayed in the periodic interval [0, 0.5).
+    let c = read_checkpoint::<2>(&dir.path().join("checkpoint.bin")).expect("checkpoint");
+    let p = &c.state.particles;
+    assert!((0..p.len()).all(|i| (0.0..0.5).contains(&p.position[i][0])));
+    // Half the run, then a restart to the end: the same final frame, byte for byte.
+    let half = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(case).expect("case");
+    let half_case = half.path().join("couette_half.toml");
+    std::fs::write(
+        &half_case,
+        text.replace("end_time = 5.0 ", "end_time = 2.5 "),
+    )
+    .expect("write");
+    let out = half.path().join("out");
+    run_ok(&["run", s(&half_case), "--out", s(&out), "--quiet"]);
+    let ckpt = out.join("checkpoint.bin");
+    let mid = read_checkpoint::<2>(&ckpt).expect("midpoint");
+    assert!(mid.state.steps > 0 && mid.state.steps < c.state.steps);
+    run_ok(&[
+        "run",
+        case,
+        "--out",
+        s(&out),
+        "--restart",
+        s(&ckpt),
+        "--quiet",
+    ]);
+    let fa = std::fs::read(last_frame(dir.path(), "couette")).expect("frame");
+    let fb = std::fs::read(last_frame(&out, "couette")).expect("frame");
+    assert!(fa == fb, "the restarted periodic run differs");
+}

@@ -223,6 +223,30 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
             });
         }
     }
+    for &k in &case.periodic {
+        // Periodic images must continue the lattice: the period a whole number of spacings
+        // and the bounds on lattice lines (lattice_origin + j Δx).
+        let (lo, hi) = (domain.0[k], domain.1[k]);
+        let whole = |v: f64| (v / dx - (v / dx).round()).abs() < 1e-6;
+        if !(whole(hi - lo) && whole(lo - case.lattice_origin[k])) {
+            problems.push(Problem {
+                key: "domain.periodic".into(),
+                message: format!(
+                    "axis {k} over [{lo}, {hi}) does not continue the lattice: expected domain.lower − lattice_origin and domain.upper − domain.lower to be whole multiples of the spacing {dx} m"
+                ),
+            });
+        }
+        if hi - lo < 3.0 * kernel.support_radius() {
+            problems.push(Problem {
+                key: "domain.periodic".into(),
+                message: format!(
+                    "axis {k} is {} m long: expected at least 3 kernel supports ({} m)",
+                    hi - lo,
+                    3.0 * kernel.support_radius()
+                ),
+            });
+        }
+    }
     for (i, p) in case.probes.iter().enumerate() {
         if !inside(&vec_d::<D>(&p.point), &domain) {
             problems.push(Problem {

@@ -5,7 +5,7 @@ use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// (template name, file name, text) of every template.
-pub const TEMPLATES: [(&str, &str, &str); 3] = [
+pub const TEMPLATES: [(&str, &str, &str); 4] = [
     (
         "cavity",
         "cavity.toml",
@@ -20,6 +20,11 @@ pub const TEMPLATES: [(&str, &str, &str); 3] = [
         "sloshing-tank",
         "sloshing_tank.toml",
         include_str!("../../examples/sloshing_tank.toml"),
+    ),
+    (
+        "couette",
+        "couette.toml",
+        include_str!("../../examples/couette.toml"),
     ),
 ];
 

@@ -609,4 +609,29 @@ impl<const D: usize> Isph<D> {
         sim.wall_normal = state.wall_normal;
         Ok(sim)
     }
+
+    /// Makes `axis` periodic over [lower, upper) (see [`NeighbourSearch::periodic`]) and
+    /// rebuilds the neighbour graph with periodic images. A solver that has not stepped yet
+    /// also recomputes its reference densities on that graph; one restored from a later state
+    /// ([`Isph::from_state`]) keeps the state's. Between steps the caller keeps positions
+    /// inside [lower, upper) by whole periods.
+    pub fn set_periodic(&mut self, axis: usize, lower: f64, upper: f64) -> Result<()> {
+        self.search = self.search.clone().periodic(axis, lower, upper)?;
+        self.graph = self.search.build(&self.particles.position)?;
+        if self.steps > 0 {
+            return Ok(());
+        }
+        let (p, g, k) = (&self.particles, &self.graph, &self.kernel);
+        self.reference_density = (0..p.len())
+            .map(|i| {
+                p.mass[i] * k.w(0.0)
+                    + g.neighbours_of(i)
+                        .iter()
+                        .zip(g.displacements_of(i))
+                        .map(|(&j, d)| p.mass[j as usize] * k.w(d.norm()))
+                        .sum::<f64>()
+            })
+            .collect();
+        Ok(())
+    }
 }

@@ -1,6 +1,6 @@
 //! `ryushi check`: validates a case without running it and reports the particle counts per
 //! region, the estimated time step and step count, the memory estimate, and whether `run`
-//! would refuse it (free surface, periodic axes).
+//! would refuse it (a free surface).
 
 use super::free_surface::free_surface_particle;
 use crate::Result;
@@ -49,9 +49,11 @@ fn bytes_per_pair(d: usize) -> f64 {
 pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
     let regions = scene.regions.clone();
+    let domain = scene.domain;
     let kernel = scene.kernel;
     let mut sim = Isph::new(scene.particles, scene.kernel, scene.options)?;
     sim.set_wall_normals(scene.wall_normal)?;
+    super::driver::make_periodic(&mut sim, case, &domain)?;
     let n = sim.particles.len();
     let mean_neighbours = sim.graph().num_pairs() as f64 / n.max(1) as f64;
     let dt = sim.next_dt();
@@ -72,11 +74,6 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
             sim.particles.position[i].as_slice(),
             case.solver.free_surface_threshold
         ));
-    }
-    if !case.periodic.is_empty() {
-        run_refusals.push(
-            "domain.periodic: periodic axes are not supported by the ISPH solver yet, so `ryushi run` refuses this case".into(),
-        );
     }
     Ok(CheckReport {
         name: case.name.clone(),

@@ -203,23 +203,57 @@ fn fastest<const D: usize>(p: &Particles<D>) -> String {
     }
 }
 
+/// Makes the case's periodic axes periodic over the domain.
+pub fn make_periodic<const D: usize>(
+    sim: &mut Isph<D>,
+    case: &Case,
+    domain: &(SVector<f64, D>, SVector<f64, D>),
+) -> Result<()> {
+    for &k in &case.periodic {
+        sim.set_periodic(k, domain.0[k], domain.1[k])?;
+    }
+    Ok(())
+}
+
+/// Moves fluid particles that crossed a periodic axis back by one period (a non-finite
+/// coordinate is reported instead).
+fn wrap_periodic<const D: usize>(
+    p: &mut Particles<D>,
+    case: &Case,
+    domain: &(SVector<f64, D>, SVector<f64, D>),
+) -> Option<String> {
+    for &k in &case.periodic {
+        let (lo, hi) = (domain.0[k], domain.1[k]);
+        let len = hi - lo;
+        for i in 0..p.len() {
+            let x = &mut p.position[i][k];
+            if !x.is_finite() {
+                return Some(format!(
+                    "non-finite position at particle id {} (x = {})",
+                    p.id[i],
+                    fmt_point(&p.position[i])
+                ));
+            }
+            if *x < lo || *x >= hi {
+                *x = lo + (*x - lo).rem_euclid(len);
+                if *x >= hi {
+                    *x = lo;
+                }
+            }
+        }
+    }
+    None
+}
+
 /// Runs `case` (`D` = its dimension) to its end time.
 pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
-    if let Some(&k) = case.periodic.first() {
-        return Err(Error::invalid(
-            format!(
-                "{}: domain.periodic (axis {k}): periodic axes are not supported by the ISPH solver yet",
-                case.file.display()
-            ),
-            "a case without periodic axes",
-        ));
-    }
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
     let domain = scene.domain;
     let kernel = scene.kernel;
     let options = scene.options.clone();
     let mut sim = Isph::new(scene.particles, kernel, options.clone())?;
     sim.set_wall_normals(scene.wall_normal)?;
+    make_periodic(&mut sim, case, &domain)?;
     if let Some((i, fill)) = free_surface_particle(&sim, case.solver.free_surface_threshold) {
         return Err(Error::invalid(
             format!(
@@ -279,6 +313,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
                 .collect();
             next_output = c.next_output;
             sim = Isph::from_state(c.state, kernel, options)?;
+            make_periodic(&mut sim, case, &domain)?;
             write_pvd(&out.pvd, &out.frames)?;
             series = SeriesWriter::resume(&series_path, &columns, sim.steps)?;
         }
@@ -307,7 +342,9 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
     while sim.time < case.end_time * (1.0 - 1e-12) {
         let good = sim.state();
         let failure = match sim.step() {
-            Ok(r) => match state_problem(&sim.particles, &domain) {
+            Ok(r) => match wrap_periodic(&mut sim.particles, case, &domain)
+                .or_else(|| state_problem(&sim.particles, &domain))
+            {
                 Some(m) => Some((r.step, r.time, m)),
                 None => {
                     iterations += r.ppe_iterations;
