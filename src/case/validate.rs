@@ -501,6 +501,19 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
                 "expected a non-empty name without commas or quotes (it heads a CSV column)",
             );
         }
+        if let Some(q) = quantity
+            && raw.probes[..i]
+                .iter()
+                .any(|o| o.name == p.name && o.quantity == p.quantity)
+        {
+            c.push(
+                format!("{key}.name"),
+                format!(
+                    "`{}` is already a {q:?} probe: expected names that give distinct series.csv columns",
+                    p.name
+                ),
+            );
+        }
         if let Some(quantity) = quantity {
             probes.push(ProbeSpec {
                 name: p.name.clone(),
@@ -745,5 +758,51 @@ fn shape_spec(c: &mut Checker, s: &Shape, key: &str, dim: usize) -> Option<Shape
                 ShapeSpec::Difference(parts)
             })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::parse::parse_case_text;
+
+    fn problems(text: &str) -> Vec<Problem> {
+        let raw = parse_case_text(text, Path::new("t.toml")).expect("parses");
+        validate_case(&raw, Path::new("t.toml")).expect_err("has problems")
+    }
+
+    #[test]
+    fn every_problem_is_reported_with_its_key_not_only_the_first() {
+        let p = problems(
+            "[simulation]\ndimension = 2\nspacing = -1.0\nend_time = 1.0\ncfl = 2.0\n\
+             [[regions]]\nkind = \"solid\"\nshape = { type = \"circle\", center = [0.0, 0.0, 0.0], radius = 1.0 }\n",
+        );
+        let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+        for k in [
+            "simulation.spacing",
+            "simulation.cfl",
+            "regions[0].kind",
+            "regions[0].shape.center",
+        ] {
+            assert!(keys.contains(&k), "{k} missing from {keys:?}");
+        }
+        assert!(p.iter().any(|p| p.message.contains("not supported yet")));
+    }
+
+    #[test]
+    fn a_misspelt_name_value_suggests_the_closest_allowed_one() {
+        let p = problems(
+            "[simulation]\ndimension = 2\nspacing = 0.1\nend_time = 1.0\nkernel = \"wendland_c3\"\n\
+             [[regions]]\nkind = \"fluid\"\nshape = { type = \"bx\", lower = [0.0, 0.0], upper = [1.0, 1.0] }\n",
+        );
+        assert!(
+            p.iter().any(|p| p.key == "simulation.kernel"
+                && p.message.contains("did you mean `wendland_c2`"))
+        );
+        assert!(
+            p.iter()
+                .any(|p| p.key == "regions[0].shape.type"
+                    && p.message.contains("did you mean `box`"))
+        );
     }
 }
