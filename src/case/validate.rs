@@ -343,6 +343,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             preconditioner,
             relative_tolerance: tolerance,
             max_iterations,
+            ..KrylovOptions::default()
         },
         free_surface_threshold,
     };

@@ -158,9 +158,13 @@ pub struct Isph<const D: usize> {
     /// lattice whose kernel sum is not exactly 1 (≈ 0.995 for Wendland C2 at h = 1.5Δx) is no
     /// source of pressure.
     reference_density: Vec<f64>,
-    /// The AMG hierarchy of the PPE and the step that built it (rebuilt every
-    /// `krylov.amg_rebuild_interval` steps, its finest level refreshed in between).
-    amg: Option<(Amg, usize)>,
+    /// The AMG hierarchy of the PPE, the step that built it (rebuilt every
+    /// `krylov.amg_rebuild_interval` steps, its finest level refreshed in between) and that
+    /// step's particle positions (from which a restored solver rebuilds the same hierarchy).
+    amg: Option<(Amg, usize, Vec<SVector<f64, D>>)>,
+    /// A restored hierarchy's build step and positions, rebuilt at the next step (after the
+    /// caller has finished configuring the solver, e.g. periodic axes).
+    pending_amg: Option<(usize, Vec<SVector<f64, D>>)>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -223,6 +227,7 @@ impl<const D: usize> Isph<D> {
             wall_normal: vec![SVector::zeros(); n],
             reference_density,
             amg: None,
+            pending_amg: None,
         })
     }
 
@@ -315,17 +320,8 @@ impl<const D: usize> Isph<D> {
         phases.neighbours = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
-        let volume: Vec<f64> = self.particles.mass.iter().map(|m| m / rho0).collect();
         let graph = &self.graph;
-        // Only fluid rows enter an equation (wall rows of the PPE are extrapolations).
-        let fluid_rows: Vec<bool> = self
-            .particles
-            .kind
-            .iter()
-            .map(|k| *k == ParticleKind::Fluid)
-            .collect();
-        let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(&fluid_rows)?;
-        let ops = Operators::build(&input, opts.gradient, opts.laplacian, &opts.conditioning);
+        let (volume, ops) = self.stencils(graph)?;
         phases.operators = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
@@ -420,18 +416,26 @@ impl<const D: usize> Isph<D> {
         let mut pressure = self.particles.pressure.clone();
         let solved = match opts.krylov.preconditioner {
             Preconditioner::Amg => {
+                if let Some((built, positions)) = self.pending_amg.take() {
+                    let matrix = self.ppe_matrix_at(&positions)?;
+                    self.amg = Some((Amg::new(&matrix), built, positions));
+                }
                 let step = self.steps;
                 let interval = opts.krylov.amg_rebuild_interval.max(1);
                 let reuse = match &mut self.amg {
-                    Some((amg, built)) if step - *built < interval => {
+                    Some((amg, built, _)) if step - *built < interval => {
                         amg.refresh_finest(&self.matrix)
                     }
                     _ => false,
                 };
                 if !reuse {
-                    self.amg = Some((Amg::new(&self.matrix), step));
+                    self.amg = Some((
+                        Amg::new(&self.matrix),
+                        step,
+                        self.particles.position.clone(),
+                    ));
                 }
-                let (amg, _) = self.amg.as_ref().expect("built above");
+                let (amg, _, _) = self.amg.as_ref().expect("built above");
                 solve_bicgstab_amg(&self.matrix, &rhs, &mut pressure, &opts.krylov, amg)
             }
             Preconditioner::Jacobi => {
@@ -559,6 +563,67 @@ impl<const D: usize> Isph<D> {
     }
 }
 
+impl<const D: usize> Isph<D> {
+    /// The particle volumes V_i = m_i/ρ₀ and the step's operator stencils on `graph` (rows for
+    /// the fluid particles only: the wall rows of the PPE are extrapolations).
+    fn stencils(&self, graph: &NeighbourGraph<D>) -> Result<(Vec<f64>, Operators<D>)> {
+        let opts = &self.options;
+        let volume: Vec<f64> = self
+            .particles
+            .mass
+            .iter()
+            .map(|m| m / opts.density)
+            .collect();
+        let fluid_rows: Vec<bool> = self
+            .particles
+            .kind
+            .iter()
+            .map(|k| *k == ParticleKind::Fluid)
+            .collect();
+        let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(&fluid_rows)?;
+        let ops = Operators::build(&input, opts.gradient, opts.laplacian, &opts.conditioning);
+        Ok((volume, ops))
+    }
+
+    /// The PPE matrix that a step taken with the particles at `positions` assembles (it
+    /// depends on the positions only, not on the velocities): what a restored solver rebuilds
+    /// its AMG hierarchy from.
+    fn ppe_matrix_at(&self, positions: &[SVector<f64, D>]) -> Result<CsrMatrix> {
+        let graph = self.search.build(positions)?;
+        let (_, ops) = self.stencils(&graph)?;
+        let n = positions.len();
+        let is_fluid: Vec<bool> = self
+            .particles
+            .kind
+            .iter()
+            .map(|k| *k == ParticleKind::Fluid)
+            .collect();
+        let zero_vectors = vec![SVector::<f64, D>::zeros(); n];
+        let zeros = vec![0.0; n];
+        let mut matrix = CsrMatrix::with_columns(n);
+        assemble_ppe(
+            &PpeInput {
+                graph: &graph,
+                kernel: &self.kernel,
+                is_fluid: &is_fluid,
+                laplacian: &ops.laplacian.weights,
+                wall_normal: &self.wall_normal,
+                wall_velocity: &zero_vectors,
+                u_star: &zero_vectors,
+                rho_star: &zeros,
+                div_star: &zeros,
+                density: self.options.density,
+                alpha: 0.0,
+                reference_density: &zeros,
+                gravity: SVector::zeros(),
+                dt: 1.0,
+            },
+            &mut matrix,
+        );
+        Ok(matrix)
+    }
+}
+
 /// Shepard average Σ_f W_if v_f / Σ_f W_if of `v` over particle i's fluid neighbours; `None`
 /// when it has none.
 fn fluid_shepard<const D: usize>(
@@ -602,6 +667,12 @@ impl<const D: usize> Isph<D> {
             last_acceleration: self.last_acceleration,
             reference_density: self.reference_density.clone(),
             wall_normal: self.wall_normal.clone(),
+            preconditioner: match (&self.amg, &self.pending_amg) {
+                (Some((_, step, positions)), _) | (None, Some((step, positions))) => {
+                    Some((*step, positions.clone()))
+                }
+                (None, None) => None,
+            },
         }
     }
 
@@ -639,6 +710,18 @@ impl<const D: usize> Isph<D> {
         sim.last_acceleration = state.last_acceleration;
         sim.reference_density = state.reference_density;
         sim.wall_normal = state.wall_normal;
+        if let Some((step, positions)) = state.preconditioner {
+            if positions.len() != n || step > sim.steps {
+                return Err(Error::invalid(
+                    format!(
+                        "preconditioner positions of step {step} for {} particles",
+                        positions.len()
+                    ),
+                    "one position per particle, from a step not after the state's",
+                ));
+            }
+            sim.pending_amg = Some((step, positions));
+        }
         Ok(sim)
     }
 

@@ -22,4 +22,9 @@ pub struct IsphState<const D: usize> {
     pub reference_density: Vec<f64>,
     /// Outward wall normal at each particle (zero for fluid particles).
     pub wall_normal: Vec<SVector<f64, D>>,
+    /// The particle positions of the step whose PPE matrix the AMG hierarchy in use was built
+    /// from, and that step's index (the hierarchy is kept for several steps,
+    /// [`crate::linalg::KrylovOptions::amg_rebuild_interval`]); restoring rebuilds the same
+    /// hierarchy from them. `None` when no hierarchy is kept (Jacobi, or before the first step).
+    pub preconditioner: Option<(usize, Vec<SVector<f64, D>>)>,
 }

@@ -18,7 +18,7 @@ use std::path::Path;
 const MAGIC: &[u8; 8] = b"RYUSHICP";
 
 /// Version of the checkpoint layout; a file of another version is refused.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 /// What a checkpoint holds.
 #[derive(Debug, Clone)]
@@ -90,6 +90,15 @@ pub fn checkpoint_bytes<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
     p.id.iter().for_each(|&i| w.u64(i));
     c.state.reference_density.iter().for_each(|&v| w.f64(v));
     w.vecs(&c.state.wall_normal);
+    // Version 2: the preconditioner's build step and positions (flag 0 = none).
+    match &c.state.preconditioner {
+        Some((step, positions)) => {
+            w.u32(1);
+            w.u64(*step as u64);
+            w.vecs(positions);
+        }
+        None => w.u32(0),
+    }
     let sum = fnv1a(&w.0);
     w.u64(sum);
     w.0
@@ -245,6 +254,14 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
     let id = (0..n).map(|_| r.u64()).collect::<Result<Vec<_>>>()?;
     let reference_density = r.f64s(n)?;
     let wall_normal = r.vecs::<D>(n)?;
+    let preconditioner = match r.u32()? {
+        0 => None,
+        1 => {
+            let step = r.u64()? as usize;
+            Some((step, r.vecs::<D>(n)?))
+        }
+        f => return Err(bad(path, &format!("preconditioner flag {f}"))),
+    };
     if r.at != body.len() {
         return Err(bad(path, "trailing bytes"));
     }
@@ -268,6 +285,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
             last_acceleration,
             reference_density,
             wall_normal,
+            preconditioner,
         },
         frames,
         next_output,
@@ -303,6 +321,7 @@ mod tests {
                 time: 0.3,
                 steps: 12,
                 last_acceleration: 4.5,
+                preconditioner: Some((10, vec![SVector::from([0.5, -0.25, 1.0]); 4])),
             },
             frames: vec![0.0, 0.1, 0.2],
             next_output: 0.3,
