@@ -145,7 +145,7 @@ struct CavityArgs {
     #[arg(long, default_value_t = 0.01)]
     alpha: f64,
     /// CFL number C of Δt ≤ C h/|u|max.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.3)]
     cfl: f64,
     /// Viscous number C_ν of Δt ≤ C_ν h²/ν.
     #[arg(long, default_value_t = 0.25)]

@@ -318,6 +318,21 @@ impl<const D: usize> Isph<D> {
         self.search
             .rebuild(&self.particles.position, &mut self.graph)?;
         phases.neighbours = t.elapsed().as_secs_f64();
+        // A fluid particle with nobody within its kernel support has left the flow (a blow-up,
+        // or a particle thrown out of the domain): no equation can be written for it.
+        if let Some(i) = (0..n).find(|&i| {
+            self.particles.kind[i] == ParticleKind::Fluid && self.graph.neighbours_of(i).is_empty()
+        }) {
+            return Err(Error::StepFailed {
+                step: self.steps + 1,
+                time: self.time + dt,
+                message: format!(
+                    "fluid particle {i} (id {}) at x = {:?} has no neighbour within the kernel support",
+                    self.particles.id[i],
+                    self.particles.position[i].as_slice()
+                ),
+            });
+        }
 
         let t = Instant::now();
         let graph = &self.graph;

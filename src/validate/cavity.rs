@@ -61,7 +61,7 @@ impl CavityConfig {
             kernel: KernelKind::WendlandC2,
             h_over_dx: 1.5,
             alpha: 0.01,
-            cfl: 0.5,
+            cfl: 0.3,
             viscous_number: 0.25,
             max_time: match re {
                 0..=100 => 15.0,
