@@ -15,6 +15,7 @@ pub mod linalg;
 pub mod neighbours;
 pub mod operators;
 pub mod scene;
+pub mod solid;
 pub mod validate;
 
 pub use error::{Error, Result};

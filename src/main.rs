@@ -59,6 +59,31 @@ enum Validate {
     Operators(OperatorArgs),
     /// Lid-driven cavity against Ghia, Ghia & Shin (1982): centreline velocity errors.
     Cavity(CavityArgs),
+    /// Total-Lagrangian SPH solids against closed forms: plate period, uniaxial/biaxial
+    /// compression and tension of a Mohr–Coulomb block, Brazilian test.
+    Solid(SolidArgs),
+}
+
+#[derive(Args)]
+struct SolidArgs {
+    /// Print the results as one JSON object on stdout (progress goes to stderr).
+    #[arg(long)]
+    json: bool,
+    /// Folder for the plots and results.json.
+    #[arg(long, default_value = "out/solid")]
+    out: PathBuf,
+    /// Particles across the plate thickness.
+    #[arg(long, default_value_t = 10)]
+    plate_layers: usize,
+    /// Particles across the block width (the height is twice that).
+    #[arg(long, default_value_t = 40)]
+    block_particles: usize,
+    /// Particles across the Brazilian disc diameter.
+    #[arg(long, default_value_t = 60)]
+    disc_particles: usize,
+    /// Do not draw the PNG plots.
+    #[arg(long)]
+    no_plot: bool,
 }
 
 #[derive(Args)]
@@ -181,6 +206,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
+        Command::Validate(Validate::Solid(args)) => validate_solid(args),
         Command::Bench(args) => bench(args),
     }
 }
@@ -228,6 +254,56 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
     if !args.no_plot {
         let files = plot_study(&study, &args.out).context("drawing the convergence plots")?;
         for f in files {
+            eprintln!("plot: {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
+    use ryushi::validate::solid::{SolidBenchConfig, plot_solid, run_solid};
+    let cfg = SolidBenchConfig {
+        plate_layers: args.plate_layers,
+        block_particles: args.block_particles,
+        disc_particles: args.disc_particles,
+        ..SolidBenchConfig::default()
+    };
+    let report = run_solid(&cfg, &mut |line| eprintln!("{line}")).context("validate solid")?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|source| ryushi::Error::Io {
+            path: args.out.clone(),
+            source,
+        })
+        .context("creating the output folder")?;
+    let json = serde_json::to_string(&report).context("serialising the results")?;
+    let results_path = args.out.join("results.json");
+    std::fs::write(&results_path, &json)
+        .map_err(|source| ryushi::Error::Io {
+            path: results_path,
+            source,
+        })
+        .context("writing results.json")?;
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "{:<32} {:>14} {:>14} {:>9}",
+            "benchmark", "measured", "expected", "error"
+        );
+        for r in &report.results {
+            let err = if r.expected != 0.0 {
+                format!("{:+.2} %", 100.0 * (r.measured - r.expected) / r.expected)
+            } else {
+                format!("{:.3}", r.measured)
+            };
+            println!(
+                "{:<32} {:>14.6e} {:>14.6e} {:>9}",
+                r.name, r.measured, r.expected, err
+            );
+        }
+    }
+    if !args.no_plot {
+        for f in plot_solid(&report, &args.out).context("plotting")? {
             eprintln!("plot: {}", f.display());
         }
     }

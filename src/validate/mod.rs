@@ -5,3 +5,4 @@ pub mod cavity;
 pub mod functions;
 pub mod operators;
 pub mod reference;
+pub mod solid;
