@@ -17,6 +17,7 @@ pub mod neighbours;
 pub mod operators;
 pub mod run;
 pub mod scene;
+pub mod solid;
 pub mod validate;
 
 pub use error::{Error, Result};
