@@ -28,8 +28,9 @@ enum Command {
     /// Run a built-in verification or validation benchmark and compare with the reference.
     #[command(subcommand)]
     Validate(Validate),
-    /// Time a fixed number of steps of the lid-driven cavity: particle-steps/s and the share of
-    /// each phase (neighbours, operator weights, PPE assembly, PPE solve, rest).
+    /// Time the lid-driven cavity (a number of steps, or from t = 0 to a time with the errors
+    /// against Ghia et al.): particle-steps/s and the share of each phase (neighbours, operator
+    /// weights, PPE assembly, PPE solve, rest).
     Bench(BenchArgs),
     /// Run a case file: progress, ParaView frames (.pvd + .vtp), series.csv, checkpoints.
     Run(RunArgs),
