@@ -122,6 +122,9 @@ enum Validate {
     Operators(OperatorArgs),
     /// Lid-driven cavity against Ghia, Ghia & Shin (1982): centreline velocity errors.
     Cavity(CavityArgs),
+    /// 2D dam break against Martin & Moyce (1952) and Koshizuka & Oka (1996): surge-front
+    /// position until the front reaches the far wall.
+    Dambreak(DambreakArgs),
     /// Total-Lagrangian SPH solids against closed forms: plate period, uniaxial/biaxial
     /// compression and tension of a Mohr–Coulomb block, Brazilian test.
     Solid(SolidArgs),
@@ -144,6 +147,31 @@ struct SolidArgs {
     /// Particles across the Brazilian disc diameter.
     #[arg(long, default_value_t = 60)]
     disc_particles: usize,
+    /// Do not draw the PNG plots.
+    #[arg(long)]
+    no_plot: bool,
+}
+
+#[derive(Args)]
+struct DambreakArgs {
+    /// Fluid particles across the column width a (the column is 2a high).
+    #[arg(long, default_value_t = 40)]
+    nx: usize,
+    /// Free-surface detection: kernel_sum or position_divergence.
+    #[arg(long, default_value = "kernel_sum")]
+    detection: String,
+    /// Threshold of the detection (default 0.9 for kernel_sum, 1.5 for position_divergence).
+    #[arg(long)]
+    threshold: Option<f64>,
+    /// Stop at this T = t sqrt(2g/a) if the front has not reached the far wall.
+    #[arg(long, default_value_t = 4.0)]
+    max_t: f64,
+    /// Print the result as one JSON object on stdout (progress goes to stderr).
+    #[arg(long)]
+    json: bool,
+    /// Folder for the plots.
+    #[arg(long, default_value = "out/dambreak")]
+    out: PathBuf,
     /// Do not draw the PNG plots.
     #[arg(long)]
     no_plot: bool,
@@ -283,6 +311,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Validate(Validate::Operators(args)) => validate_operators(args),
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
         Command::Validate(Validate::Solid(args)) => validate_solid(args),
+        Command::Validate(Validate::Dambreak(args)) => validate_dambreak(args),
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_case(args),
         Command::Check(args) => check_case(args),
@@ -437,6 +466,118 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
         for f in plot_solid(&report, &args.out).context("plotting")? {
             eprintln!("plot: {}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn validate_dambreak(args: DambreakArgs) -> Result<(), Failure> {
+    use ryushi::fluid::FreeSurface;
+    use ryushi::validate::dambreak::{DamBreakConfig, plot_front, plot_snapshot, run_dambreak};
+    let mut cfg = DamBreakConfig::new(args.nx);
+    cfg.free_surface = match args.detection.as_str() {
+        "kernel_sum" => FreeSurface::kernel_sum(args.threshold.unwrap_or(0.9)),
+        "position_divergence" => FreeSurface::position_divergence(args.threshold.unwrap_or(1.5)),
+        other => {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--detection {other}"),
+                "kernel_sum or position_divergence",
+            ))
+            .into());
+        }
+    };
+    if !(args.max_t.is_finite() && args.max_t > 0.0) {
+        return Err(anyhow::Error::new(ryushi::Error::invalid(
+            format!("--max-t {}", args.max_t),
+            "a positive T",
+        ))
+        .into());
+    }
+    cfg.max_t = args.max_t;
+    if !args.no_plot {
+        std::fs::create_dir_all(&args.out)
+            .map_err(|source| ryushi::Error::Io {
+                path: args.out.clone(),
+                source,
+            })
+            .context("creating the output folder")?;
+    }
+    let snapshot_times: Vec<f64> = if args.no_plot {
+        Vec::new()
+    } else {
+        vec![1.0, 2.0, 3.0]
+    };
+    let mut last = 0usize;
+    let out = args.out.clone();
+    let (r, _) = run_dambreak(
+        &cfg,
+        &snapshot_times,
+        &mut |s| {
+            if s.step >= last + 50 || s.step == 1 {
+                last = s.step;
+                eprintln!(
+                    "step {:>6}  t = {:.4} s  dt = {:.2e}  |u|max = {:.3}  surface {}  density error = {:.2e}  PPE {} its",
+                    s.step, s.time, s.dt, s.max_speed, s.surface_particles, s.density_error, s.ppe_iterations
+                );
+            }
+        },
+        &mut |t, sim| {
+            let f = plot_snapshot(sim, t, &out)?;
+            eprintln!("plot: {}", f.display());
+            Ok(())
+        },
+    )
+    .context("validate dambreak")?;
+    if args.json {
+        let mut v = serde_json::to_value(&r).context("serialising the result")?;
+        if let Some(o) = v.as_object_mut() {
+            o.remove("front");
+            o.remove("height");
+        }
+        println!("{v}");
+    } else {
+        println!(
+            "dam break, a = 0.146 m, {} × {} fluid particles ({} in all), detection {} < {}",
+            r.nx,
+            2 * r.nx,
+            r.particles,
+            cfg.free_surface.criterion.name(),
+            cfg.free_surface.criterion.threshold()
+        );
+        println!(
+            "
+{:>6} {:>8} {:>8}",
+            "T", "Z", "H"
+        );
+        let mut next = 0.0;
+        for (f, h) in r.front.iter().zip(&r.height) {
+            if f.0 >= next {
+                println!("{:>6.2} {:>8.3} {:>8.3}", f.0, f.1, h.1);
+                next += 0.25;
+            }
+        }
+        println!(
+            "
+front vs Martin & Moyce (n² = 2, {} points, T ≤ 3): RMS {:.3} a, max {:.3} a (Koshizuka & Oka's experiment: RMS {:.3} a)",
+            r.front_points, r.front_rms, r.front_max, r.experiment_scatter
+        );
+        println!(
+            "volume error max {:.2e}; {} steps to T = {:.2} (t = {:.3} s, {}), {:.1} s wall, {:.1} PPE iterations per step",
+            r.volume_error_max,
+            r.steps,
+            r.t_end,
+            r.sim_time,
+            if r.reached_wall {
+                "front at the far wall"
+            } else {
+                "time limit"
+            },
+            r.wall_s,
+            r.mean_ppe_iterations
+        );
+    }
+    if !args.no_plot {
+        let f = plot_front(&r, &args.out).context("drawing the front plot")?;
+        eprintln!("plot: {}", f.display());
     }
     Ok(())
 }

@@ -57,7 +57,7 @@ fn a_misspelt_key_suggests_the_closest_valid_one() {
 }
 
 #[test]
-fn the_examples_check_cleanly_and_the_free_surface_ones_say_run_refuses_them() {
+fn the_examples_check_cleanly_and_the_free_surface_ones_say_they_have_one() {
     for (file, free_surface) in [
         ("examples/cavity.toml", false),
         ("examples/couette.toml", false),
@@ -69,12 +69,17 @@ fn the_examples_check_cleanly_and_the_free_surface_ones_say_run_refuses_them() {
         for n in ["particles", "estimated Δt", "steps", "memory"] {
             assert!(out.contains(n), "{file}: no `{n}` in {out}");
         }
+        assert!(out.contains("no problems found"), "{file}: {out}");
         assert_eq!(
-            out.contains("no problems found"),
+            out.contains("free surface: detected each step by kernel_sum < 0.9"),
+            free_surface,
+            "{file}: {out}"
+        );
+        assert_eq!(
+            out.contains("enclosed flow"),
             !free_surface,
             "{file}: {out}"
         );
-        assert_eq!(out.contains("issue 5"), free_surface, "{file}: {out}");
     }
 }
 
@@ -136,7 +141,7 @@ shape = { type = "box_shell", lower = [0.0, 0.0, 0.0], upper = [1.0, 1.0, 1.0], 
     let shell = 16 * 16 * 16 - 1000 - 300;
     assert!(out.contains(&format!("{shell} particles")), "{out}");
     assert!(
-        out.contains("issue 5"),
+        out.contains("free surface: detected each step"),
         "an open pool under gravity has a free surface: {out}"
     );
 }

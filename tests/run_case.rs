@@ -1,6 +1,7 @@
 //! `ryushi run`: the output files parse with an independent reader and match the particle set,
 //! a restart continues bit for bit, the thread count changes nothing, an unstable case stops
-//! with exit code 1 and keeps its last good state, a free surface is refused.
+//! with exit code 1 and keeps its last good state, a free-surface case runs with its surface
+//! flagged in the output.
 
 use ryushi::case::{ParticleKindCount, load_case};
 use ryushi::io::checkpoint::read_checkpoint;
@@ -231,17 +232,40 @@ fn an_unstable_case_exits_1_naming_step_time_and_particle_and_keeps_the_last_goo
 }
 
 #[test]
-fn a_free_surface_case_is_refused_with_exit_2_before_any_output() {
+fn the_dam_break_example_runs_and_flags_its_free_surface() {
     let dir = tempfile::tempdir().expect("temp dir");
+    // The example, cut to its first 0.05 s.
+    let text = std::fs::read_to_string("examples/dam_break_2d.toml").expect("the example");
+    let short: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("end_time") {
+                "end_time = 0.05".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let case = dir.path().join("dam_break_2d.toml");
+    std::fs::write(&case, short).expect("write");
     let out = dir.path().join("out");
-    for case in ["examples/dam_break_2d.toml", "examples/sloshing_tank.toml"] {
-        let (code, _, err) = ryushi(&["run", case, "--out", s(&out)]);
-        assert_eq!(code, 2, "{case}: {err}");
-        assert!(
-            err.contains("free surfaces are not supported yet (issue 5)"),
-            "{case}: {err}"
-        );
-        assert!(!out.exists());
+    run_ok(&["run", s(&case), "--out", s(&out), "--quiet"]);
+    let frame = last_frame(&out, "dam_break_2d");
+    let text = std::fs::read_to_string(&frame).expect("the frame");
+    assert!(text.contains("Name=\"free_surface\""), "no surface flags");
+    let f = read_vtp(&frame).expect("the frame reads");
+    // The column is 1 m × 2 m at Δx = 0.02 m.
+    let fluid = (0..f.kind.len()).filter(|&i| f.is_fluid(i)).count();
+    assert_eq!(fluid, 5000);
+    // Nothing has left the tank [0, 4] × [0, 3].
+    for (i, x) in f.points.iter().enumerate() {
+        if f.is_fluid(i) {
+            assert!(
+                x[0] > 0.0 && x[0] < 4.0 && x[1] > 0.0 && x[1] < 3.0,
+                "{x:?}"
+            );
+        }
     }
 }
 

@@ -10,7 +10,9 @@ pub mod shapes;
 pub mod templates;
 pub mod validate;
 
-pub use model::{Case, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec, ShapeSpec};
+pub use model::{
+    Case, FreeSurfaceDetection, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec, ShapeSpec,
+};
 pub use scene::{ParticleKindCount, RegionCount, Scene, build_scene};
 pub use validate::{Problem, validate_case};
 

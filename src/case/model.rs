@@ -68,6 +68,44 @@ pub struct SolverSettings {
     pub krylov: KrylovOptions,
     /// Kernel-sum threshold of a free-surface particle.
     pub free_surface_threshold: f64,
+    /// How free-surface particles are detected.
+    pub free_surface: FreeSurfaceDetection,
+    /// Divergence-of-position threshold of a free-surface particle (∇·r < it).
+    pub free_surface_divergence: f64,
+}
+
+/// `solver.free_surface`: the free-surface detection of the ISPH step (NOTES §1.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FreeSurfaceDetection {
+    /// Kernel-sum detection when a fluid particle's support is less than
+    /// `free_surface_threshold` full at t = 0, none (an enclosed flow) otherwise.
+    Auto,
+    /// Kernel sum Σ_j V_j W_ij < `free_surface_threshold`.
+    KernelSum,
+    /// Divergence of position ∇·r_i < `free_surface_divergence`.
+    PositionDivergence,
+    /// None: the fluid is enclosed by walls.
+    Off,
+}
+
+impl FreeSurfaceDetection {
+    /// Every detection, in the order the case format lists them.
+    pub const ALL: [FreeSurfaceDetection; 4] = [
+        FreeSurfaceDetection::Auto,
+        FreeSurfaceDetection::KernelSum,
+        FreeSurfaceDetection::PositionDivergence,
+        FreeSurfaceDetection::Off,
+    ];
+
+    /// The name in case files.
+    pub fn name(self) -> &'static str {
+        match self {
+            FreeSurfaceDetection::Auto => "auto",
+            FreeSurfaceDetection::KernelSum => "kernel_sum",
+            FreeSurfaceDetection::PositionDivergence => "position_divergence",
+            FreeSurfaceDetection::Off => "off",
+        }
+    }
 }
 
 /// The fluid: ISPH has one density and one viscosity.

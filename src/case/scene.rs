@@ -63,8 +63,19 @@ pub fn case_kernel(case: &Case) -> Result<Kernel, Vec<Problem>> {
     })
 }
 
-/// The ISPH settings of a case.
+/// The ISPH settings of a case. `solver.free_surface = "auto"` gives no free-surface
+/// treatment here: the driver turns it on after the start-up test
+/// ([`crate::run::free_surface::resolve_free_surface`]).
 pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
+    use super::model::FreeSurfaceDetection as F;
+    use crate::fluid::FreeSurface;
+    let free_surface = match case.solver.free_surface {
+        F::KernelSum => Some(FreeSurface::kernel_sum(case.solver.free_surface_threshold)),
+        F::PositionDivergence => Some(FreeSurface::position_divergence(
+            case.solver.free_surface_divergence,
+        )),
+        F::Auto | F::Off => None,
+    };
     IsphOptions {
         density: case.fluid.density,
         viscosity: case.fluid.viscosity,
@@ -76,6 +87,7 @@ pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
         shifting: case.solver.shifting,
         cfl: case.cfl,
         max_dt: case.max_dt.unwrap_or(f64::INFINITY),
+        free_surface,
         ..IsphOptions::default()
     }
 }

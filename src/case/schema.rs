@@ -101,6 +101,12 @@ pub struct Solver {
     /// Kernel-sum threshold in (0, 1) below which a fluid particle is on a free surface
     /// (default 0.9).
     pub free_surface_threshold: Option<f64>,
+    /// Free-surface detection: `auto`, `kernel_sum`, `position_divergence` or `off` (default
+    /// `auto`).
+    pub free_surface: Option<String>,
+    /// Divergence-of-position threshold in (0, dimension) below which a fluid particle is on a
+    /// free surface (default 1.5 in 2D, 2.4 in 3D).
+    pub free_surface_divergence: Option<f64>,
 }
 
 /// `[materials.NAME]`.

@@ -3,8 +3,8 @@
 //! collected (not only the first), each naming its key path and what is allowed.
 
 use super::model::{
-    Case, FluidMaterial, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec, ShapeSpec,
-    SolverSettings,
+    Case, FluidMaterial, FreeSurfaceDetection, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec,
+    ShapeSpec, SolverSettings,
 };
 use super::parse::closest;
 use super::schema::{CaseFile, Shape};
@@ -334,6 +334,24 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         fst > 0.0 && fst < 1.0,
         "a kernel-sum fraction in (0, 1)",
     );
+    let free_surface = c
+        .name(
+            "solver.free_surface",
+            sv.free_surface.as_deref().unwrap_or("auto"),
+            &FreeSurfaceDetection::ALL,
+            FreeSurfaceDetection::name,
+        )
+        .unwrap_or(FreeSurfaceDetection::Auto);
+    let dim_f = if dim == 3 { 3.0 } else { 2.0 };
+    let fsd = sv
+        .free_surface_divergence
+        .unwrap_or(if dim == 3 { 2.4 } else { 1.5 });
+    let free_surface_divergence = c.number(
+        "solver.free_surface_divergence",
+        fsd,
+        fsd > 0.0 && fsd < dim_f,
+        "a divergence of position in (0, dimension)",
+    );
     let solver = SolverSettings {
         laplacian,
         gradient,
@@ -346,6 +364,8 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             ..KrylovOptions::default()
         },
         free_surface_threshold,
+        free_surface,
+        free_surface_divergence,
     };
 
     // [materials]

@@ -16,6 +16,7 @@
 //! 2012, Eq. 23), which puts the no-slip condition on the wall surface rather than on the dummy
 //! particles.
 
+use super::free_surface::{FreeSurface, detect_surface, surface_band, surface_normal};
 use super::ppe::{PpeInput, assemble_ppe};
 use super::shifting::{Shifting, fickian_shift};
 use crate::kernel::Kernel;
@@ -57,6 +58,10 @@ pub struct IsphOptions<const D: usize> {
     pub viscous_number: f64,
     /// Largest time step allowed (s).
     pub max_dt: f64,
+    /// Free-surface treatment (detection each step, p = 0 on the surface, tangential shifting
+    /// next to it; NOTES §1.5, §3.3); `None` for a flow enclosed by walls, whose PPE is
+    /// regularised by a tiny diagonal shift instead.
+    pub free_surface: Option<FreeSurface>,
 }
 
 impl<const D: usize> Default for IsphOptions<D> {
@@ -74,6 +79,7 @@ impl<const D: usize> Default for IsphOptions<D> {
             cfl: 0.2,
             viscous_number: 0.125,
             max_dt: f64::INFINITY,
+            free_surface: None,
         }
     }
 }
@@ -127,6 +133,8 @@ pub struct StepReport {
     /// Largest |ρ*/ρ_ref − 1| of the fluid at the predicted positions (ρ_ref: the particle's
     /// initial summation density).
     pub density_error: f64,
+    /// Fluid particles on the free surface (p = 0 rows); 0 for an enclosed flow.
+    pub surface_particles: usize,
     /// BiCGSTAB iterations of the PPE.
     pub ppe_iterations: usize,
     /// Relative residual reached by the PPE solve.
@@ -165,6 +173,9 @@ pub struct Isph<const D: usize> {
     /// A restored hierarchy's build step and positions, rebuilt at the next step (after the
     /// caller has finished configuring the solver, e.g. periodic axes).
     pending_amg: Option<(usize, Vec<SVector<f64, D>>)>,
+    /// The free-surface flag of each particle in the last step (at construction: in the
+    /// initial arrangement; all false for an enclosed flow).
+    surface: Vec<bool>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -190,6 +201,9 @@ impl<const D: usize> Isph<D> {
             }
         }
         options.conditioning.validate()?;
+        if let Some(fs) = &options.free_surface {
+            fs.validate(D)?;
+        }
         if let Some(k) = particles
             .kind
             .iter()
@@ -203,17 +217,17 @@ impl<const D: usize> Isph<D> {
         let search = NeighbourSearch::new(kernel.support_radius())?;
         let graph = search.build(&particles.position)?;
         let n = particles.len();
-        let reference_density: Vec<f64> = (0..n)
-            .map(|i| {
-                particles.mass[i] * kernel.w(0.0)
-                    + graph
-                        .neighbours_of(i)
-                        .iter()
-                        .zip(graph.displacements_of(i))
-                        .map(|(&j, d)| particles.mass[j as usize] * kernel.w(d.norm()))
-                        .sum::<f64>()
-            })
-            .collect();
+        let reference_density =
+            reference_densities(&particles, &graph, &kernel, options.free_surface.is_some());
+        let surface = {
+            let volume: Vec<f64> = particles.mass.iter().map(|m| m / options.density).collect();
+            let is_fluid: Vec<bool> = particles
+                .kind
+                .iter()
+                .map(|k| *k == ParticleKind::Fluid)
+                .collect();
+            surface_flags(&options, &graph, &kernel, &volume, &is_fluid)
+        };
         Ok(Isph {
             particles,
             time: 0.0,
@@ -228,7 +242,22 @@ impl<const D: usize> Isph<D> {
             reference_density,
             amg: None,
             pending_amg: None,
+            surface,
         })
+    }
+
+    /// The free-surface flag of each particle in the last step (NOTES §1.5): true for the
+    /// fluid particles whose PPE row was p = 0 (before the first step: those of the initial
+    /// arrangement). All false without [`IsphOptions::free_surface`].
+    pub fn free_surface(&self) -> &[bool] {
+        &self.surface
+    }
+
+    /// Each particle's reference density ρ_ref,i, the target of the α term of the PPE
+    /// (kg/m³): its initial summation density, or with a free surface the full-support value
+    /// for every fluid particle.
+    pub fn reference_density(&self) -> &[f64] {
+        &self.reference_density
     }
 
     /// The solver settings.
@@ -343,6 +372,7 @@ impl<const D: usize> Isph<D> {
         let p = &self.particles;
         let is_fluid: Vec<bool> = p.kind.iter().map(|k| *k == ParticleKind::Fluid).collect();
         let kernel = &self.kernel;
+        let surface = surface_flags(&opts, graph, kernel, &volume, &is_fluid);
         // Viscous-term velocity: fluid as is, walls 2U_w − ũ_w (Adami et al. 2012, Eq. 23).
         let u_visc: Vec<SVector<f64, D>> = (0..n)
             .into_par_iter()
@@ -411,6 +441,7 @@ impl<const D: usize> Isph<D> {
                 graph,
                 kernel,
                 is_fluid: &is_fluid,
+                surface: &surface,
                 laplacian: &ops.laplacian.weights,
                 wall_normal: &self.wall_normal,
                 wall_velocity: &p.velocity,
@@ -492,7 +523,24 @@ impl<const D: usize> Isph<D> {
             .collect();
         let (shift, u_new) = match opts.shifting {
             Some(s) => {
-                let shift = fickian_shift(graph, kernel, &volume, &is_fluid, &moved, s);
+                let band_normals = opts.free_surface.map(|_| {
+                    let band = surface_band(graph, &is_fluid, &surface);
+                    let normals: Vec<SVector<f64, D>> = (0..n)
+                        .into_par_iter()
+                        .map(|i| {
+                            if band[i] {
+                                surface_normal(graph, kernel, &volume, i)
+                            } else {
+                                SVector::zeros()
+                            }
+                        })
+                        .collect();
+                    (band, normals)
+                });
+                let tangential = band_normals
+                    .as_ref()
+                    .map(|(b, nrm)| (b.as_slice(), nrm.as_slice()));
+                let shift = fickian_shift(graph, kernel, &volume, &is_fluid, &moved, s, tangential);
                 // Taylor correction u(x + δr) ≈ u + (∇u) δr with the step's gradient stencil.
                 let grads: Vec<Vec<SVector<f64, D>>> = (0..D)
                     .map(|k| {
@@ -541,6 +589,7 @@ impl<const D: usize> Isph<D> {
             max_acc = max_acc.max(((u_new[i] - p.velocity[i]) / dt).norm());
         }
         let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());
+        let surface_particles = surface.iter().filter(|&&s| s).count();
         for i in 0..n {
             if is_fluid[i] {
                 self.particles.position[i] += moved[i] + shift[i];
@@ -559,6 +608,7 @@ impl<const D: usize> Isph<D> {
             *rho = r;
         }
         self.last_acceleration = max_acc;
+        self.surface = surface;
         self.time += dt;
         self.steps += 1;
         phases.rest += t.elapsed().as_secs_f64();
@@ -570,6 +620,7 @@ impl<const D: usize> Isph<D> {
             kinetic_energy: ke,
             max_divergence: max_div,
             density_error: rho_err,
+            surface_particles,
             ppe_iterations: info.iterations,
             ppe_residual: info.relative_residual,
             fallbacks,
@@ -605,7 +656,7 @@ impl<const D: usize> Isph<D> {
     /// its AMG hierarchy from.
     fn ppe_matrix_at(&self, positions: &[SVector<f64, D>]) -> Result<CsrMatrix> {
         let graph = self.search.build(positions)?;
-        let (_, ops) = self.stencils(&graph)?;
+        let (volume, ops) = self.stencils(&graph)?;
         let n = positions.len();
         let is_fluid: Vec<bool> = self
             .particles
@@ -613,6 +664,7 @@ impl<const D: usize> Isph<D> {
             .iter()
             .map(|k| *k == ParticleKind::Fluid)
             .collect();
+        let surface = surface_flags(&self.options, &graph, &self.kernel, &volume, &is_fluid);
         let zero_vectors = vec![SVector::<f64, D>::zeros(); n];
         let zeros = vec![0.0; n];
         let mut matrix = CsrMatrix::with_columns(n);
@@ -621,6 +673,7 @@ impl<const D: usize> Isph<D> {
                 graph: &graph,
                 kernel: &self.kernel,
                 is_fluid: &is_fluid,
+                surface: &surface,
                 laplacian: &ops.laplacian.weights,
                 wall_normal: &self.wall_normal,
                 wall_velocity: &zero_vectors,
@@ -751,17 +804,72 @@ impl<const D: usize> Isph<D> {
         if self.steps > 0 {
             return Ok(());
         }
-        let (p, g, k) = (&self.particles, &self.graph, &self.kernel);
-        self.reference_density = (0..p.len())
-            .map(|i| {
-                p.mass[i] * k.w(0.0)
-                    + g.neighbours_of(i)
-                        .iter()
-                        .zip(g.displacements_of(i))
-                        .map(|(&j, d)| p.mass[j as usize] * k.w(d.norm()))
-                        .sum::<f64>()
-            })
-            .collect();
+        self.reference_density = reference_densities(
+            &self.particles,
+            &self.graph,
+            &self.kernel,
+            self.options.free_surface.is_some(),
+        );
         Ok(())
     }
+}
+
+/// Each particle's summation density Σ_j m_j W_ij on `graph` (the target of the α term). With
+/// a free surface, the supports of the particles at the surface are truncated, and a particle
+/// that starts there will not stay there: every fluid particle then takes the largest fluid
+/// value (that of a full support on the initial lattice).
+fn reference_densities<const D: usize>(
+    p: &Particles<D>,
+    g: &NeighbourGraph<D>,
+    k: &Kernel,
+    free_surface: bool,
+) -> Vec<f64> {
+    let mut rho: Vec<f64> = (0..p.len())
+        .map(|i| {
+            p.mass[i] * k.w(0.0)
+                + g.neighbours_of(i)
+                    .iter()
+                    .zip(g.displacements_of(i))
+                    .map(|(&j, d)| p.mass[j as usize] * k.w(d.norm()))
+                    .sum::<f64>()
+        })
+        .collect();
+    if free_surface {
+        let full = (0..p.len())
+            .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+            .map(|i| rho[i])
+            .fold(0.0, f64::max);
+        for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+            rho[i] = full;
+        }
+    }
+    rho
+}
+
+/// The free-surface flags of a step (all false without [`IsphOptions::free_surface`]), from
+/// the positions of the step's start (so that they, like the PPE matrix, depend on the
+/// positions only): kernel sum Σ_j V_j W_ij or ∇·r_i (NOTES §1.5).
+fn surface_flags<const D: usize>(
+    opts: &IsphOptions<D>,
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    volume: &[f64],
+    is_fluid: &[bool],
+) -> Vec<bool> {
+    let Some(fs) = &opts.free_surface else {
+        return vec![false; graph.len()];
+    };
+    let kernel_sum: Vec<f64> = (0..graph.len())
+        .into_par_iter()
+        .map(|i| {
+            volume[i] * kernel.w(0.0)
+                + graph
+                    .neighbours_of(i)
+                    .iter()
+                    .zip(graph.displacements_of(i))
+                    .map(|(&j, d)| volume[j as usize] * kernel.w(d.norm()))
+                    .sum::<f64>()
+        })
+        .collect();
+    detect_surface(fs, graph, kernel, volume, is_fluid, &kernel_sum)
 }

@@ -1,10 +1,12 @@
 //! Incompressible flow: the stabilised ISPH projection step, particle shifting, time-step control.
 
+mod free_surface;
 mod isph;
 mod ppe;
 mod shifting;
 mod state;
 
+pub use free_surface::{FreeSurface, SurfaceCriterion};
 pub use isph::{Isph, IsphOptions, PhaseTimes, StepReport};
 pub use shifting::Shifting;
 pub use state::IsphState;

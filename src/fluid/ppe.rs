@@ -8,7 +8,8 @@ use rayon::prelude::*;
 
 /// Regularisation of the all-Neumann PPE: each fluid diagonal is made larger by this fraction,
 /// which removes the constant null space of an enclosed flow while changing ∇p by a relative
-/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30.
+/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30. Not applied when some particle is on a free surface: its
+/// Dirichlet row p = 0 fixes the pressure level.
 const NULL_SPACE_SHIFT: f64 = 1e-8;
 
 /// What the PPE rows are built from.
@@ -16,6 +17,8 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub graph: &'a NeighbourGraph<D>,
     pub kernel: &'a Kernel,
     pub is_fluid: &'a [bool],
+    /// Free-surface fluid particles (Dirichlet rows p = 0); all false for an enclosed flow.
+    pub surface: &'a [bool],
     /// Laplacian weights c_ij, pair-indexed.
     pub laplacian: &'a [f64],
     /// Outward wall normals (zero: hydrostatic extrapolation instead).
@@ -35,7 +38,8 @@ pub(crate) struct PpeInput<'a, const D: usize> {
 
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
 /// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt², wall rows
-/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf (ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n).
+/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf (ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n), free-surface rows
+/// p_i = 0 (NOTES §1.5, as PySPH's `FreeSurfaceBoundaryCondition`).
 pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMatrix) -> Vec<f64> {
     let graph = inp.graph;
     let kernel = inp.kernel;
@@ -46,7 +50,9 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
     let rhs: Vec<f64> = (0..n)
         .into_par_iter()
         .map(|i| {
-            if is_fluid[i] {
+            if inp.surface[i] {
+                0.0
+            } else if is_fluid[i] {
                 rho0 / dt * inp.div_star[i]
                     + inp.alpha * (inp.reference_density[i] - inp.rho_star[i]) / (dt * dt)
             } else {
@@ -72,14 +78,21 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
             }
         })
         .collect();
+    let shift = if inp.surface.iter().any(|&s| s) {
+        0.0
+    } else {
+        NULL_SPACE_SHIFT
+    };
     matrix.clear(n);
     for i in 0..n {
         let nb = graph.neighbours_of(i);
         let disp = graph.displacements_of(i);
-        if is_fluid[i] {
+        if inp.surface[i] {
+            matrix.push_row([(i, 1.0)]);
+        } else if is_fluid[i] {
             let c = &inp.laplacian[graph.pair_range(i)];
             let sum: f64 = c.iter().sum();
-            let diag = -sum * (1.0 + NULL_SPACE_SHIFT);
+            let diag = -sum * (1.0 + shift);
             matrix.push_row(
                 std::iter::once((i, diag)).chain(nb.iter().zip(c).map(|(&j, &w)| (j as usize, w))),
             );

@@ -27,7 +27,10 @@ impl Default for Shifting {
 
 /// Fickian shift of the fluid particles, δr_i = −C h² ∇C_i with ∇C_i = Σ_j V_j ∇_iW_ij evaluated
 /// at the moved positions (pairs of this step, displacements updated by the motion), each
-/// shift capped at cap·h (Lind et al. 2012, Eq. 12; NOTES §3.2).
+/// shift capped at cap·h (Lind et al. 2012, Eq. 12; NOTES §3.2). With `tangential` = (band,
+/// normals), the shift of a particle in the band is first projected on the tangent plane,
+/// δr ← (I − n⊗n) δr (Lind et al. 2012 §3.3; Khayyer, Gotoh & Shimizu 2017; NOTES §3.3), so
+/// that shifting does not move particles across the free surface.
 pub(crate) fn fickian_shift<const D: usize>(
     graph: &NeighbourGraph<D>,
     kernel: &Kernel,
@@ -35,6 +38,7 @@ pub(crate) fn fickian_shift<const D: usize>(
     is_fluid: &[bool],
     moved: &[SVector<f64, D>],
     s: Shifting,
+    tangential: Option<(&[bool], &[SVector<f64, D>])>,
 ) -> Vec<SVector<f64, D>> {
     let h = kernel.h();
     let cap = s.cap * h;
@@ -50,6 +54,12 @@ pub(crate) fn fickian_shift<const D: usize>(
                 grad_c += kernel.gradient(&(-dn), dn.norm()) * volume[j as usize];
             }
             let mut dr = grad_c * (-s.coefficient * h * h);
+            if let Some((band, normal)) = tangential {
+                if band[i] {
+                    let n = normal[i];
+                    dr -= n * n.dot(&dr);
+                }
+            }
             let len = dr.norm();
             if len > cap {
                 dr *= cap / len;

@@ -10,7 +10,8 @@ use crate::{Error, Result};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The point-data arrays written for every particle.
+/// The point-data arrays written for every particle. A free-surface run also writes the Int32
+/// array [`SURFACE_ARRAY`] (1 on the free-surface particles of the step, else 0).
 pub const POINT_ARRAYS: [&str; 6] = ["velocity", "pressure", "density", "mass", "kind", "id"];
 
 /// Appends one `DataArray` element: base64 of an 8-byte little-endian byte count followed by
@@ -39,8 +40,17 @@ fn vec3_bytes<const D: usize>(v: &[nalgebra::SVector<f64, D>]) -> Vec<u8> {
     )
 }
 
-/// The `.vtp` text of `particles` at `time` (also stored as the field `TimeValue`) and `step`.
-pub fn vtp_string<const D: usize>(particles: &Particles<D>, time: f64, step: usize) -> String {
+/// The name of the free-surface flag array of a free-surface run.
+pub const SURFACE_ARRAY: &str = "free_surface";
+
+/// The `.vtp` text of `particles` at `time` (also stored as the field `TimeValue`) and `step`,
+/// with the free-surface flags `surface` (one per particle) when given.
+pub fn vtp_string<const D: usize>(
+    particles: &Particles<D>,
+    time: f64,
+    step: usize,
+    surface: Option<&[bool]>,
+) -> String {
     let n = particles.len();
     let mut s = String::with_capacity(120 * n + 2000);
     s.push_str("<?xml version=\"1.0\"?>\n");
@@ -100,6 +110,13 @@ pub fn vtp_string<const D: usize>(particles: &Particles<D>, time: f64, step: usi
         .flat_map(|&i| (i as i64).to_le_bytes())
         .collect();
     data_array(&mut s, "Int64", "id", 1, &id);
+    if let Some(flags) = surface {
+        let f: Vec<u8> = flags
+            .iter()
+            .flat_map(|&b| i32::from(b).to_le_bytes())
+            .collect();
+        data_array(&mut s, "Int32", SURFACE_ARRAY, 1, &f);
+    }
     s.push_str("      </PointData>\n      <Points>\n");
     data_array(
         &mut s,
@@ -117,14 +134,15 @@ pub fn vtp_string<const D: usize>(particles: &Particles<D>, time: f64, step: usi
     s
 }
 
-/// Writes `particles` as a `.vtp` file (atomically).
+/// Writes `particles` (and the free-surface flags, when given) as a `.vtp` file (atomically).
 pub fn write_vtp<const D: usize>(
     path: &Path,
     particles: &Particles<D>,
     time: f64,
     step: usize,
+    surface: Option<&[bool]>,
 ) -> Result<()> {
-    write_atomic(path, vtp_string(particles, time, step).as_bytes())
+    write_atomic(path, vtp_string(particles, time, step, surface).as_bytes())
 }
 
 /// Writes the `.pvd` collection of `frames` (time, file name relative to the `.pvd`).
@@ -294,7 +312,7 @@ mod tests {
         }
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("f.vtp");
-        write_vtp(&path, &p, 0.125, 7).expect("written");
+        write_vtp(&path, &p, 0.125, 7, None).expect("written");
         let f = read_vtp(&path).expect("read back");
         assert_eq!(f.time, 0.125);
         assert_eq!(f.points.len(), 5);

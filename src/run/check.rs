@@ -1,8 +1,8 @@
 //! `ryushi check`: validates a case without running it and reports the particle counts per
-//! region, the estimated time step and step count, the memory estimate, and whether `run`
-//! would refuse it (a free surface).
+//! region, the estimated time step and step count, the memory estimate, whether `run` would
+//! refuse it, and the free-surface treatment it will run with.
 
-use super::free_surface::free_surface_particle;
+use super::free_surface::{free_surface_particle, resolve_free_surface};
 use crate::Result;
 use crate::case::{Case, RegionCount, RegionKind, build_scene, case_error};
 use crate::fluid::Isph;
@@ -32,6 +32,9 @@ pub struct CheckReport {
     pub memory_bytes: f64,
     /// Why `run` would refuse the case, if it would.
     pub run_refusals: Vec<String>,
+    /// The free-surface treatment of the run (`None`: enclosed flow), with the start-up
+    /// surface particle that `auto` found, if any.
+    pub free_surface: Option<String>,
 }
 
 /// Bytes per particle: fields, solver state and per-step temporaries (≈ 24 D + 20 doubles).
@@ -66,15 +69,23 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
             }],
         ));
     }
-    let mut run_refusals = Vec::new();
-    if let Some((i, fill)) = free_surface_particle(&sim, case.solver.free_surface_threshold) {
-        run_refusals.push(format!(
-            "free surface: fluid particle id {} at {:?} has its kernel support filled to {fill:.2} (< {}); free surfaces are not supported yet (issue 5), so `ryushi run` refuses this case",
-            sim.particles.id[i],
-            sim.particles.position[i].as_slice(),
-            case.solver.free_surface_threshold
-        ));
-    }
+    let run_refusals = Vec::new();
+    let free_surface = resolve_free_surface(case, &sim).map(|fs| {
+        let found = free_surface_particle(&sim, case.solver.free_surface_threshold)
+            .map(|(i, fill)| {
+                format!(
+                    " (at t = 0 fluid particle id {} at {:?} has its kernel support filled to {fill:.2})",
+                    sim.particles.id[i],
+                    sim.particles.position[i].as_slice()
+                )
+            })
+            .unwrap_or_default();
+        format!(
+            "free surface: detected each step by {} < {}, p = 0 there{found}",
+            fs.criterion.name(),
+            fs.criterion.threshold()
+        )
+    });
     Ok(CheckReport {
         name: case.name.clone(),
         dimension: D,
@@ -87,6 +98,7 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         steps: (case.end_time / dt).ceil(),
         memory_bytes: n as f64 * (bytes_per_particle(D) + mean_neighbours * bytes_per_pair(D)),
         run_refusals,
+        free_surface,
     })
 }
 
@@ -127,6 +139,10 @@ impl std::fmt::Display for CheckReport {
             self.dt, self.steps
         )?;
         writeln!(f, "estimated memory ≈ {:.1} MB", self.memory_bytes / 1e6)?;
+        match &self.free_surface {
+            Some(s) => writeln!(f, "{s}")?,
+            None => writeln!(f, "enclosed flow (no free surface)")?,
+        }
         if self.run_refusals.is_empty() {
             write!(f, "no problems found")
         } else {

@@ -1,7 +1,7 @@
 //! The time loop of `ryushi run`: case → scene → ISPH solver → frames, series, checkpoints,
 //! with blow-up detection that keeps the last good state.
 
-use super::free_surface::free_surface_particle;
+use super::free_surface::resolve_free_surface;
 use super::probes::{probe_columns, sample_probes};
 use super::progress::{Progress, ProgressMode};
 use crate::case::{Case, build_scene, case_error};
@@ -53,9 +53,15 @@ struct Outputs {
 }
 
 impl Outputs {
-    fn frame<const D: usize>(&mut self, p: &Particles<D>, time: f64, step: usize) -> Result<()> {
+    fn frame<const D: usize>(&mut self, sim: &Isph<D>) -> Result<()> {
         let name = frame_name(self.frames.len());
-        write_vtp(&self.dir.join(&name), p, time, step)?;
+        let surface = sim
+            .options()
+            .free_surface
+            .is_some()
+            .then(|| sim.free_surface());
+        let (p, time, step) = (&sim.particles, sim.time, sim.steps);
+        write_vtp(&self.dir.join(&name), p, time, step, surface)?;
         self.frames.push((time, name));
         write_pvd(&self.pvd, &self.frames)
     }
@@ -148,6 +154,7 @@ fn initial_report<const D: usize>(sim: &Isph<D>) -> StepReport {
         density_error: 0.0,
         ppe_iterations: 0,
         ppe_residual: 0.0,
+        surface_particles: 0,
         fallbacks: 0,
         phases: Default::default(),
     }
@@ -250,21 +257,18 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
     let domain = scene.domain;
     let kernel = scene.kernel;
-    let options = scene.options.clone();
-    let mut sim = Isph::new(scene.particles, kernel, options.clone())?;
-    sim.set_wall_normals(scene.wall_normal)?;
+    let mut options = scene.options.clone();
+    let mut sim = Isph::new(scene.particles.clone(), kernel, options.clone())?;
+    sim.set_wall_normals(scene.wall_normal.clone())?;
     make_periodic(&mut sim, case, &domain)?;
-    if let Some((i, fill)) = free_surface_particle(&sim, case.solver.free_surface_threshold) {
-        return Err(Error::invalid(
-            format!(
-                "{}: free surfaces are not supported yet (issue 5): fluid particle id {} at x = {} has a kernel support filled to {fill:.2} (< solver.free_surface_threshold = {})",
-                case.file.display(),
-                sim.particles.id[i],
-                fmt_point(&sim.particles.position[i]),
-                case.solver.free_surface_threshold
-            ),
-            "fluid enclosed by walls (free-surface detection comes with issue 5)",
-        ));
+    let free_surface = resolve_free_surface(case, &sim);
+    if free_surface != options.free_surface {
+        // `auto` found a surface: the solver is built again with the treatment on (its
+        // reference densities depend on it).
+        options.free_surface = free_surface;
+        sim = Isph::new(scene.particles, kernel, options.clone())?;
+        sim.set_wall_normals(scene.wall_normal)?;
+        make_periodic(&mut sim, case, &domain)?;
     }
     let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
     std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
@@ -320,7 +324,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
         None => {
             series = SeriesWriter::create(&series_path, &columns)?;
             series.row(&series_row(case, &sim, &initial_report(&sim)))?;
-            out.frame(&sim.particles, sim.time, sim.steps)?;
+            out.frame(&sim)?;
             next_output = interval;
         }
     }
@@ -351,7 +355,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
                     series.row(&series_row(case, &sim, &r))?;
                     let due = sim.time >= next_output * (1.0 - 1e-12);
                     if due {
-                        out.frame(&sim.particles, sim.time, sim.steps)?;
+                        out.frame(&sim)?;
                         series.flush()?;
                         next_output = ((sim.time / interval + 1e-9).floor() + 1.0) * interval;
                     }
@@ -383,7 +387,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
             progress.finish();
             series.flush()?;
             let vtp = dir.join("last_good.vtp");
-            write_vtp(&vtp, &good.particles, good.time, good.steps)?;
+            write_vtp(&vtp, &good.particles, good.time, good.steps, None)?;
             let (gs, gt) = (good.steps, good.time);
             out.checkpoint(case, good, next_output)?;
             return Err(Error::StepFailed {
@@ -399,7 +403,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
     }
     progress.finish();
     if out.frames.last().map(|f| f.0) != Some(sim.time) {
-        out.frame(&sim.particles, sim.time, sim.steps)?;
+        out.frame(&sim)?;
     }
     series.flush()?;
     out.checkpoint(case, sim.state(), next_output)?;

@@ -1,0 +1,166 @@
+//! Free-surface detection for the ISPH step (NOTES §1.5): which fluid particles sit on a free
+//! surface, where the PPE row is replaced by the Dirichlet condition p = 0, and which sit next
+//! to it, where shifting is restricted to the tangential direction (NOTES §3.3).
+
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourGraph;
+use nalgebra::SVector;
+use rayon::prelude::*;
+
+/// The test that marks a fluid particle as a free-surface particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SurfaceCriterion {
+    /// Kernel sum (number density) at the predicted positions below a fraction of full:
+    /// Σ_j V_j W(x*_i − x*_j) < `threshold` (≈ 1 inside the fluid and next to walls, ≈ ½ on a
+    /// flat surface). The density criterion ρ*_i < β ρ₀ of Shao & Lo (2003) (β = 0.99), PySPH
+    /// (0.98) and MPS codes (0.97 on the number density; Koshizuka & Oka 1996), NOTES §1.5.
+    KernelSum {
+        /// The fraction β of a full support.
+        threshold: f64,
+    },
+    /// Divergence of position below a threshold: ∇·r_i = −Σ_j V_j x_ij·∇_iW_ij < `threshold`
+    /// (= D inside the fluid; Lee et al. 2008 and Lind et al. 2012 use 1.5 in 2D, 2.4–2.75 in
+    /// 3D), NOTES §1.5.
+    PositionDivergence {
+        /// The threshold on ∇·r.
+        threshold: f64,
+    },
+}
+
+impl SurfaceCriterion {
+    /// The criterion's name in case files: `kernel_sum` or `position_divergence`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SurfaceCriterion::KernelSum { .. } => "kernel_sum",
+            SurfaceCriterion::PositionDivergence { .. } => "position_divergence",
+        }
+    }
+
+    /// The criterion's threshold.
+    pub fn threshold(&self) -> f64 {
+        match *self {
+            SurfaceCriterion::KernelSum { threshold }
+            | SurfaceCriterion::PositionDivergence { threshold } => threshold,
+        }
+    }
+}
+
+/// Free-surface treatment of the ISPH step: detection each step, p = 0 on the surface
+/// particles (NOTES §1.5), tangential-only shifting on and next to the surface (NOTES §3.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeSurface {
+    /// How surface particles are detected.
+    pub criterion: SurfaceCriterion,
+}
+
+impl FreeSurface {
+    /// The kernel-sum criterion with threshold 0.9 (a flat surface gives ≈ 0.5, a particle
+    /// one spacing below it ≈ 0.8 for Wendland C2 at h = 1.5Δx, a full support ≈ 1).
+    pub fn kernel_sum(threshold: f64) -> Self {
+        FreeSurface {
+            criterion: SurfaceCriterion::KernelSum { threshold },
+        }
+    }
+
+    /// The divergence-of-position criterion with the given threshold (1.5 in 2D, 2.4 in 3D).
+    pub fn position_divergence(threshold: f64) -> Self {
+        FreeSurface {
+            criterion: SurfaceCriterion::PositionDivergence { threshold },
+        }
+    }
+
+    /// Checks the threshold is in its range: (0, 1) for the kernel sum, (0, D) for ∇·r.
+    pub(crate) fn validate(&self, dim: usize) -> crate::Result<()> {
+        let t = self.criterion.threshold();
+        let hi = match self.criterion {
+            SurfaceCriterion::KernelSum { .. } => 1.0,
+            SurfaceCriterion::PositionDivergence { .. } => dim as f64,
+        };
+        if !(t.is_finite() && t > 0.0 && t < hi) {
+            return Err(crate::Error::invalid(
+                format!("free-surface {} threshold {t}", self.criterion.name()),
+                format!("a threshold in (0, {hi})"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The free-surface flag of every particle (walls never): `kernel_sum[i]` = Σ_j V_j W_ij at the
+/// predicted positions, the divergence of position from `graph` and `volume`.
+pub(crate) fn detect_surface<const D: usize>(
+    fs: &FreeSurface,
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    volume: &[f64],
+    is_fluid: &[bool],
+    kernel_sum: &[f64],
+) -> Vec<bool> {
+    (0..graph.len())
+        .into_par_iter()
+        .map(|i| {
+            if !is_fluid[i] {
+                return false;
+            }
+            match fs.criterion {
+                SurfaceCriterion::KernelSum { threshold } => kernel_sum[i] < threshold,
+                SurfaceCriterion::PositionDivergence { threshold } => {
+                    position_divergence(graph, kernel, volume, i) < threshold
+                }
+            }
+        })
+        .collect()
+}
+
+/// ∇·r_i = −Σ_j V_j x_ij·∇_iW_ij, x_ij = x_i − x_j (= D for a full, uniform support).
+pub(crate) fn position_divergence<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    volume: &[f64],
+    i: usize,
+) -> f64 {
+    let mut div = 0.0;
+    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+        // d = x_j − x_i, so x_ij = −d and ∇_iW_ij = kernel.gradient(x_ij).
+        let xij = -d;
+        div -= volume[j as usize] * xij.dot(&kernel.gradient(&xij, d.norm()));
+    }
+    div
+}
+
+/// The particles whose shift is made tangential: the surface particles and every fluid
+/// particle with a surface particle within its kernel support.
+pub(crate) fn surface_band<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    is_fluid: &[bool],
+    surface: &[bool],
+) -> Vec<bool> {
+    (0..graph.len())
+        .into_par_iter()
+        .map(|i| {
+            is_fluid[i]
+                && (surface[i] || graph.neighbours_of(i).iter().any(|&j| surface[j as usize]))
+        })
+        .collect()
+}
+
+/// The outward unit normal of the fluid at particle i, n_i = −∇C_i/|∇C_i| with
+/// ∇C_i = Σ_j V_j ∇_iW_ij over fluid and wall neighbours (walls count as filled space, so the
+/// normal is that of the free surface also at a wall); zero where ∇C_i vanishes.
+pub(crate) fn surface_normal<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    volume: &[f64],
+    i: usize,
+) -> SVector<f64, D> {
+    let mut grad_c = SVector::<f64, D>::zeros();
+    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+        grad_c += kernel.gradient(&(-d), d.norm()) * volume[j as usize];
+    }
+    let len = grad_c.norm();
+    if len > 0.0 {
+        -grad_c / len
+    } else {
+        SVector::zeros()
+    }
+}

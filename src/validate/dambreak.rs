@@ -1,0 +1,504 @@
+//! The 2D dam break (collapse of a water column on a dry bed) against Martin & Moyce (1952)
+//! and Koshizuka & Oka (1996): a column a wide and 2a high (a = 0.146 m, Martin & Moyce's
+//! n² = 2) at the left wall of a tank 4a wide with an open top, released at t = 0 under
+//! g = 9.81 m/s²; the surge-front position Z = x/a against T = t·sqrt(2g/a) until the front
+//! reaches the far wall (`reference/dambreak_martin_moyce1952.csv`, sources in its header).
+
+use crate::boundary::box_walls;
+use crate::fluid::{FreeSurface, Isph, IsphOptions, Shifting, StepReport};
+use crate::kernel::{Kernel, KernelKind};
+use crate::linalg::KrylovOptions;
+use crate::operators::{GradientModel, LaplacianModel};
+use crate::scene::{ParticleKind, lattice_points};
+use crate::{Error, Result};
+use nalgebra::SVector;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The reference front positions (long format: series, T, Z, t_raw, x_raw).
+pub const DAMBREAK_REFERENCE: &str = include_str!("../../reference/dambreak_martin_moyce1952.csv");
+
+/// The column width a of Martin & Moyce's n² = 2 experiment as set up by Koshizuka & Oka
+/// (1996) (m).
+pub const COLUMN_WIDTH: f64 = 0.146;
+
+/// Gravitational acceleration of the benchmark (m/s²).
+pub const GRAVITY: f64 = 9.81;
+
+/// The reference series of Martin & Moyce (1952), n² = 2, that the front is scored against.
+pub const MARTIN_MOYCE_SERIES: [&str; 3] = [
+    "MM1952_n2=2_a=1.125in_pysph",
+    "MM1952_n2=2_a=2.25in_pysph",
+    "MM1952_lethe",
+];
+
+/// Koshizuka & Oka's (1996) own experiment, a second measurement of the same flow.
+pub const KOSHIZUKA_OKA_SERIES: &str = "KO1996_experiment_pysph";
+
+/// The last reference time T of the score (the acceptance: up to T = 3).
+pub const SCORE_UNTIL: f64 = 3.0;
+
+/// One named (T, Z) series of the reference file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontSeries {
+    /// The `series` column.
+    pub name: String,
+    /// (T, Z) points in file order.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The (T, Z) series of the reference CSV (rows without T are skipped: their time axis is not
+/// the n² = 2 normalisation, see the file's header).
+pub fn reference_fronts() -> Result<Vec<FrontSeries>> {
+    let mut out: Vec<FrontSeries> = Vec::new();
+    let mut lines = DAMBREAK_REFERENCE
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    let header = lines.next().unwrap_or_default();
+    if !header.starts_with("series,T,Z") {
+        return Err(Error::invalid(
+            format!("dam-break reference header `{header}`"),
+            "series,T,Z,…",
+        ));
+    }
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() < 3 || f[1].is_empty() {
+            continue;
+        }
+        let parse = |s: &str| {
+            s.parse::<f64>().map_err(|e| {
+                Error::invalid(format!("dam-break reference row `{line}`: {e}"), "numbers")
+            })
+        };
+        let (t, z) = (parse(f[1])?, parse(f[2])?);
+        match out.iter_mut().find(|s| s.name == f[0]) {
+            Some(s) => s.points.push((t, z)),
+            None => out.push(FrontSeries {
+                name: f[0].to_string(),
+                points: vec![(t, z)],
+            }),
+        }
+    }
+    Ok(out)
+}
+
+/// Linear interpolation of a series sorted by its first coordinate; `None` outside its range.
+pub fn interpolate(points: &[(f64, f64)], t: f64) -> Option<f64> {
+    points.windows(2).find_map(|w| {
+        let ((t0, z0), (t1, z1)) = (w[0], w[1]);
+        (t0 <= t && t <= t1).then(|| {
+            if t1 > t0 {
+                z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+            } else {
+                z0
+            }
+        })
+    })
+}
+
+/// RMS and largest |Z_ours(T) − Z_ref| over the Martin & Moyce n² = 2 points with
+/// 0 < T ≤ `until` that `ours` covers, and the number of such points.
+pub fn front_errors(
+    ours: &[(f64, f64)],
+    reference: &[FrontSeries],
+    until: f64,
+) -> (f64, f64, usize) {
+    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
+    for s in reference
+        .iter()
+        .filter(|s| MARTIN_MOYCE_SERIES.contains(&s.name.as_str()))
+    {
+        for &(t, z) in s.points.iter().filter(|p| p.0 > 0.0 && p.0 <= until) {
+            if let Some(zo) = interpolate(ours, t) {
+                let e = zo - z;
+                sum += e * e;
+                max = max.max(e.abs());
+                n += 1;
+            }
+        }
+    }
+    ((sum / n.max(1) as f64).sqrt(), max, n)
+}
+
+/// The scatter of the experiments: the RMS of Koshizuka & Oka's experimental front minus the
+/// Martin & Moyce n² = 2 points with 0 < T ≤ `until` (≈ 0.16 a up to T = 3), the yardstick of
+/// a simulation's agreement with Martin & Moyce.
+pub fn experimental_scatter(reference: &[FrontSeries], until: f64) -> f64 {
+    let ko = reference
+        .iter()
+        .find(|s| s.name == KOSHIZUKA_OKA_SERIES)
+        .map(|s| s.points.clone())
+        .unwrap_or_default();
+    front_errors(&ko, reference, until).0
+}
+
+/// Settings of one dam-break run.
+#[derive(Debug, Clone)]
+pub struct DamBreakConfig {
+    /// Fluid particles across the column width a (2·nx up its height).
+    pub nx: usize,
+    /// Stop at this T = t·sqrt(2g/a) if the front has not reached the far wall.
+    pub max_t: f64,
+    /// CFL number.
+    pub cfl: f64,
+    /// Density-invariance relaxation α.
+    pub alpha: f64,
+    /// Free-surface detection.
+    pub free_surface: FreeSurface,
+    /// Particle shifting.
+    pub shifting: Option<Shifting>,
+    /// PPE solve settings.
+    pub krylov: KrylovOptions,
+}
+
+impl DamBreakConfig {
+    /// Defaults: Wendland C2 at h = 1.5Δx, 2nd-order Laplacian, corrected gradient, α = 0.01,
+    /// CFL 0.2, kernel-sum surface detection at 0.9, shifting on, PPE tolerance 10⁻⁶, up to
+    /// T = 4 (the front reaches the far wall, Z = 4, near T ≈ 3.2 in the experiments).
+    pub fn new(nx: usize) -> Self {
+        DamBreakConfig {
+            nx,
+            max_t: 4.0,
+            cfl: 0.2,
+            alpha: 0.01,
+            free_surface: FreeSurface::kernel_sum(0.9),
+            shifting: Some(Shifting::default()),
+            krylov: KrylovOptions {
+                relative_tolerance: 1e-6,
+                max_iterations: 5000,
+                ..KrylovOptions::default()
+            },
+        }
+    }
+}
+
+/// Result of a dam-break run.
+#[derive(Debug, Clone, Serialize)]
+pub struct DamBreakResult {
+    /// Always `"dambreak"`.
+    pub benchmark: &'static str,
+    /// Fluid particles across the column width.
+    pub nx: usize,
+    /// RMS of Z_ours − Z_MM over the Martin & Moyce n² = 2 points with T ≤ 3 (units of a).
+    pub front_rms: f64,
+    /// Largest |Z_ours − Z_MM| over the same points.
+    pub front_max: f64,
+    /// Reference points scored.
+    pub front_points: usize,
+    /// The same RMS for Koshizuka & Oka's experiment (the experimental scatter).
+    pub experiment_scatter: f64,
+    /// Largest relative volume error over the run (see [`fluid_volume`]).
+    pub volume_error_max: f64,
+    /// Particles (fluid and wall).
+    pub particles: usize,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time (s).
+    pub sim_time: f64,
+    /// T = t·sqrt(2g/a) reached.
+    pub t_end: f64,
+    /// Whether the front reached the far wall.
+    pub reached_wall: bool,
+    /// Wall-clock seconds of the time loop.
+    pub wall_s: f64,
+    /// Mean PPE iterations per step.
+    pub mean_ppe_iterations: f64,
+    /// (T, Z) after every step, Z = (largest fluid x + Δx/2)/a.
+    pub front: Vec<(f64, f64)>,
+    /// (T, H) after every step: the residual column height at the left wall, H = (largest y
+    /// of the fluid particles within Δx of it + Δx/2)/a.
+    pub height: Vec<(f64, f64)>,
+}
+
+/// The fluid column [0, a]×[0, 2a] on the lattice (i + ½)Δx, Δx = a/nx, in a tank [0, 4a]×[0,
+/// 3a] of wall particles (enough layers for a full support) open at the top; ρ₀ = 1000 kg/m³,
+/// ν = 10⁻⁶ m²/s, g = 9.81 m/s² downwards.
+pub fn build_dambreak(cfg: &DamBreakConfig) -> Result<Isph<2>> {
+    if !(4..=1000).contains(&cfg.nx) {
+        return Err(Error::invalid(
+            format!("--nx {}", cfg.nx),
+            "4 to 1000 particles across the column",
+        ));
+    }
+    let a = COLUMN_WIDTH;
+    let dx = a / cfg.nx as f64;
+    let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2)?;
+    let layers = (kernel.support_radius() / dx).ceil() as usize;
+    let rho0 = 1000.0;
+    let mut particles = crate::scene::Particles::<2>::new();
+    for x in lattice_points::<2>(
+        SVector::from([0.5 * dx, 0.5 * dx]),
+        dx,
+        [cfg.nx, 2 * cfg.nx],
+    ) {
+        particles.push(x, ParticleKind::Fluid, dx * dx, rho0);
+    }
+    let mut normals = vec![SVector::<f64, 2>::zeros(); particles.len()];
+    for w in box_walls::<2>(
+        SVector::zeros(),
+        SVector::from([4.0 * a, 3.0 * a]),
+        dx,
+        layers,
+    ) {
+        if w.face == (1, true) {
+            continue; // open top
+        }
+        particles.push(w.position, ParticleKind::Wall, dx * dx, rho0);
+        normals.push(w.normal);
+    }
+    let options = IsphOptions {
+        density: rho0,
+        viscosity: 1e-6,
+        gravity: SVector::from([0.0, -GRAVITY]),
+        alpha: cfg.alpha,
+        gradient: GradientModel::Corrected,
+        laplacian: LaplacianModel::SecondOrder,
+        krylov: cfg.krylov,
+        shifting: cfg.shifting,
+        cfl: cfg.cfl,
+        free_surface: Some(cfg.free_surface),
+        ..IsphOptions::default()
+    };
+    let mut sim = Isph::new(particles, kernel, options)?;
+    sim.set_wall_normals(normals)?;
+    Ok(sim)
+}
+
+/// The fluid volume Σ_i m_i/ρ_i with ρ_i the density at the predicted positions for the
+/// particles inside the fluid and the reference density for the free-surface particles (whose
+/// truncated kernel sum is no measure of their volume), and the initial volume Σ_i m_i/ρ_ref,i.
+pub fn fluid_volume(sim: &Isph<2>) -> (f64, f64) {
+    let p = &sim.particles;
+    let surface = sim.free_surface();
+    let reference = sim.reference_density();
+    let (mut v, mut v0) = (0.0, 0.0);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+        let rho = if surface[i] {
+            reference[i]
+        } else {
+            p.density[i]
+        };
+        v += p.mass[i] / rho;
+        v0 += p.mass[i] / reference[i];
+    }
+    (v, v0)
+}
+
+fn front_and_height(sim: &Isph<2>, dx: f64) -> (f64, f64) {
+    let p = &sim.particles;
+    let (mut x, mut y) = (f64::MIN, 0.0f64);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+        let q = p.position[i];
+        x = x.max(q[0]);
+        if q[0] < dx {
+            y = y.max(q[1]);
+        }
+    }
+    ((x + 0.5 * dx) / COLUMN_WIDTH, (y + 0.5 * dx) / COLUMN_WIDTH)
+}
+
+/// Runs the dam break until the front reaches the far wall (the leading particle within Δx of
+/// it) or T = `max_t`, and scores the front against Martin & Moyce. `progress` sees every
+/// step's report; `snapshot` is called with the solver after the first step at or past each T
+/// in `snapshot_times`.
+pub fn run_dambreak(
+    cfg: &DamBreakConfig,
+    snapshot_times: &[f64],
+    progress: &mut dyn FnMut(&StepReport),
+    snapshot: &mut dyn FnMut(f64, &Isph<2>) -> Result<()>,
+) -> Result<(DamBreakResult, Isph<2>)> {
+    let reference = reference_fronts()?;
+    let mut sim = build_dambreak(cfg)?;
+    let a = COLUMN_WIDTH;
+    let dx = a / cfg.nx as f64;
+    let t_scale = (2.0 * GRAVITY / a).sqrt();
+    let fluid_particles = sim
+        .particles
+        .kind
+        .iter()
+        .filter(|k| **k == ParticleKind::Fluid)
+        .count();
+    let (z0, h0) = front_and_height(&sim, dx);
+    let mut front = vec![(0.0, z0)];
+    let mut height = vec![(0.0, h0)];
+    let mut volume_error_max: f64 = 0.0;
+    let mut iterations = 0usize;
+    let mut next_snapshot = 0usize;
+    let far = 4.0 - dx / a;
+    let start = Instant::now();
+    let mut reached_wall = false;
+    while sim.time * t_scale < cfg.max_t {
+        let r = sim.step()?;
+        progress(&r);
+        iterations += r.ppe_iterations;
+        let tt = sim.time * t_scale;
+        let (z, h) = front_and_height(&sim, dx);
+        front.push((tt, z));
+        height.push((tt, h));
+        let (v, v0) = fluid_volume(&sim);
+        volume_error_max = volume_error_max.max((v / v0 - 1.0).abs());
+        while next_snapshot < snapshot_times.len() && tt >= snapshot_times[next_snapshot] {
+            snapshot(snapshot_times[next_snapshot], &sim)?;
+            next_snapshot += 1;
+        }
+        if z >= far {
+            reached_wall = true;
+            break;
+        }
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let (front_rms, front_max, front_points) = front_errors(&front, &reference, SCORE_UNTIL);
+    let result = DamBreakResult {
+        benchmark: "dambreak",
+        nx: cfg.nx,
+        front_rms,
+        front_max,
+        front_points,
+        experiment_scatter: experimental_scatter(&reference, SCORE_UNTIL),
+        volume_error_max,
+        particles: sim.particles.len(),
+        fluid_particles,
+        steps: sim.steps,
+        sim_time: sim.time,
+        t_end: sim.time * t_scale,
+        reached_wall,
+        wall_s,
+        mean_ppe_iterations: iterations as f64 / sim.steps.max(1) as f64,
+        front,
+        height,
+    };
+    Ok((result, sim))
+}
+
+/// Writes `front.png` (Z(T) against the reference series) into `dir`.
+pub fn plot_front(r: &DamBreakResult, dir: &std::path::Path) -> Result<std::path::PathBuf> {
+    use crate::io::plot::{LinearPanel, Marker, Series, draw_linear};
+    let reference = reference_fronts()?;
+    let mut series = vec![Series {
+        label: format!("ryushi ISPH, nx = {} (RMS {:.3} a)", r.nx, r.front_rms),
+        points: r.front.clone(),
+        color: (214, 39, 40),
+        marker: Marker::Square,
+        dashed: false,
+    }];
+    let styles = [
+        (
+            MARTIN_MOYCE_SERIES[0],
+            "Martin & Moyce 1952, a = 1.125 in",
+            (0, 0, 0),
+            Marker::Circle,
+        ),
+        (
+            MARTIN_MOYCE_SERIES[1],
+            "Martin & Moyce 1952, a = 2.25 in",
+            (80, 80, 80),
+            Marker::Square,
+        ),
+        (
+            MARTIN_MOYCE_SERIES[2],
+            "Martin & Moyce 1952 (Lethe)",
+            (31, 119, 180),
+            Marker::Triangle,
+        ),
+        (
+            KOSHIZUKA_OKA_SERIES,
+            "Koshizuka & Oka 1996, experiment",
+            (44, 160, 44),
+            Marker::Circle,
+        ),
+    ];
+    let t_max = r.t_end.max(1.0);
+    for (name, label, color, marker) in styles {
+        if let Some(s) = reference.iter().find(|s| s.name == name) {
+            series.push(Series {
+                label: label.into(),
+                points: s.points.iter().copied().filter(|p| p.0 <= t_max).collect(),
+                color,
+                marker,
+                dashed: true,
+            });
+        }
+    }
+    let path = dir.join("front.png");
+    draw_linear(
+        &path,
+        &[LinearPanel {
+            title: "dam break: surge front".into(),
+            x_label: "T = t sqrt(2g/a)".into(),
+            y_label: "Z = x/a".into(),
+            series,
+        }],
+        900,
+        650,
+    )?;
+    Ok(path)
+}
+
+/// Writes `snapshot_T{T}.png`: the fluid particles at the solver's time coloured by pressure
+/// over [0, ρ₀ g 2a] (the initial hydrostatic range; walls white).
+pub fn plot_snapshot(
+    sim: &Isph<2>,
+    t_label: f64,
+    dir: &std::path::Path,
+) -> Result<std::path::PathBuf> {
+    use crate::io::plot::{ParticleField, draw_particle_field};
+    let p = &sim.particles;
+    let mut pts = Vec::new();
+    let mut val = Vec::new();
+    let p_max = sim.options().density * GRAVITY * 2.0 * COLUMN_WIDTH;
+    for i in 0..p.len() {
+        pts.push((p.position[i][0], p.position[i][1]));
+        val.push(if p.kind[i] == ParticleKind::Wall {
+            0.5 * p_max
+        } else {
+            p.pressure[i]
+        });
+    }
+    let path = dir.join(format!("snapshot_T{t_label}.png"));
+    let title = format!(
+        "dam break, T = {:.2} (t = {:.3} s): pressure 0 (blue) to {:.0} Pa (red)",
+        sim.time * (2.0 * GRAVITY / COLUMN_WIDTH).sqrt(),
+        sim.time,
+        p_max
+    );
+    let dx = sim.kernel().h() / 1.5;
+    draw_particle_field(
+        &path,
+        &ParticleField {
+            title: &title,
+            points: &pts,
+            value: &val,
+            range: (0.0, p_max),
+            size: dx,
+            arrows: &[],
+        },
+        900,
+    )?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_reference_has_the_martin_moyce_and_koshizuka_oka_series() {
+        let r = reference_fronts().unwrap();
+        for name in MARTIN_MOYCE_SERIES.iter().chain([&KOSHIZUKA_OKA_SERIES]) {
+            let s = r.iter().find(|s| s.name == *name).expect(name);
+            assert!(s.points.windows(2).all(|w| w[0].0 < w[1].0), "{name}");
+        }
+        // A series scored against itself has no error.
+        let mm = &r.iter().find(|s| s.name == MARTIN_MOYCE_SERIES[2]).unwrap();
+        let (rms, max, n) = front_errors(&mm.points, &[(*mm).clone()], SCORE_UNTIL);
+        assert_eq!((rms, max), (0.0, 0.0));
+        assert!(n > 10);
+        // The two experiments differ by a tenth to a fifth of a column width.
+        let s = experimental_scatter(&r, SCORE_UNTIL);
+        assert!(s > 0.1 && s < 0.2, "{s}");
+    }
+}
