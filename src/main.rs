@@ -210,6 +210,10 @@ struct CavityArgs {
     /// Preconditioner of the PPE solve: jacobi or amg.
     #[arg(long, default_value = "amg")]
     preconditioner: String,
+    /// No-slip in the viscous term: adami (wall velocity 2U_w − ũ, Adami et al. 2012) or
+    /// pairwise (linear extrapolation through the wall per pair, Morris et al. 1997).
+    #[arg(long, default_value = "adami")]
+    wall_velocity: String,
     /// Turn particle shifting off.
     #[arg(long)]
     no_shifting: bool,
@@ -607,6 +611,17 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
             return Err(anyhow::Error::new(ryushi::Error::invalid(
                 format!("--preconditioner {other}"),
                 "jacobi or amg",
+            ))
+            .into());
+        }
+    };
+    cfg.pairwise_wall_velocity = match args.wall_velocity.as_str() {
+        "adami" => false,
+        "pairwise" => true,
+        other => {
+            return Err(anyhow::Error::new(ryushi::Error::invalid(
+                format!("--wall-velocity {other}"),
+                "adami or pairwise",
             ))
             .into());
         }

@@ -176,6 +176,9 @@ pub struct Isph<const D: usize> {
     /// The free-surface flag of each particle in the last step (at construction: in the
     /// initial arrangement; all false for an enclosed flow).
     surface: Vec<bool>,
+    /// Distance of each wall particle from the wall surface along its normal (0: unknown, the
+    /// Adami et al. wall velocity is used instead of the pairwise extrapolation).
+    wall_distance: Vec<f64>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -243,6 +246,7 @@ impl<const D: usize> Isph<D> {
             amg: None,
             pending_amg: None,
             surface,
+            wall_distance: vec![0.0; n],
         })
     }
 
@@ -280,6 +284,29 @@ impl<const D: usize> Isph<D> {
             ));
         }
         self.wall_normal = normals;
+        Ok(())
+    }
+
+    /// Sets each wall particle's distance d_w from the wall surface (along its normal; 0 for
+    /// fluid particles). With distances, the viscous term sees, for a fluid particle i and wall
+    /// particle w, the velocity extrapolated linearly through the no-slip wall along the normal,
+    /// u_i − u_w = β (u_i − U_w), β = 1 + d_w/d_i (Morris, Fox & Zhu 1997, Eq. 29, with d_i the
+    /// distance of i from the wall plane, at least h/4): exact for a linear shear profile,
+    /// pair by pair. Without distances the wall velocity is 2U_w − ũ_w (Adami et al. 2012).
+    pub fn set_wall_distances(&mut self, distances: Vec<f64>) -> Result<()> {
+        if distances.len() != self.particles.len()
+            || distances.iter().any(|d| !(d.is_finite() && *d >= 0.0))
+        {
+            return Err(Error::invalid(
+                format!(
+                    "{} wall distances for {} particles",
+                    distances.len(),
+                    self.particles.len()
+                ),
+                "one finite, non-negative distance per particle",
+            ));
+        }
+        self.wall_distance = distances;
         Ok(())
     }
 
@@ -387,7 +414,29 @@ impl<const D: usize> Isph<D> {
             })
             .collect();
         // Predictor.
-        let lap_u = vector_laplacian(&ops, graph, &u_visc);
+        let lap_u = if self.wall_distance.iter().any(|&d| d > 0.0) {
+            let (wd, wn, h) = (&self.wall_distance, &self.wall_normal, kernel.h());
+            graph.par_map_rows(&ops.laplacian.weights, |i, nb, w| {
+                let disp = graph.displacements_of(i);
+                nb.iter()
+                    .zip(w)
+                    .zip(disp)
+                    .fold(SVector::zeros(), |acc, ((&j, c), dij)| {
+                        let j = j as usize;
+                        let nj = wn[j];
+                        let diff = if !is_fluid[j] && wd[j] > 0.0 && nj.norm_squared() > 0.0 {
+                            // Distance of i from the wall plane of j: (x_j − x_i)·n − d_j.
+                            let di = (dij.dot(&nj) - wd[j]).max(0.25 * h);
+                            (p.velocity[i] - p.velocity[j]) * -(1.0 + wd[j] / di)
+                        } else {
+                            u_visc[j] - p.velocity[i]
+                        };
+                        acc + diff * *c
+                    })
+            })
+        } else {
+            vector_laplacian(&ops, graph, &u_visc)
+        };
         let u_star: Vec<SVector<f64, D>> = (0..n)
             .into_par_iter()
             .map(|i| {
@@ -735,6 +784,7 @@ impl<const D: usize> Isph<D> {
             last_acceleration: self.last_acceleration,
             reference_density: self.reference_density.clone(),
             wall_normal: self.wall_normal.clone(),
+            wall_distance: self.wall_distance.clone(),
             preconditioner: match (&self.amg, &self.pending_amg) {
                 (Some((_, step, positions)), _) | (None, Some((step, positions))) => {
                     Some((*step, positions.clone()))
@@ -778,6 +828,16 @@ impl<const D: usize> Isph<D> {
         sim.last_acceleration = state.last_acceleration;
         sim.reference_density = state.reference_density;
         sim.wall_normal = state.wall_normal;
+        if state.wall_distance.len() != n {
+            return Err(Error::invalid(
+                format!(
+                    "solver state with {} wall distances for {n} particles",
+                    state.wall_distance.len()
+                ),
+                "one wall distance per particle",
+            ));
+        }
+        sim.wall_distance = state.wall_distance;
         if let Some((step, positions)) = state.preconditioner {
             if positions.len() != n || step > sim.steps {
                 return Err(Error::invalid(

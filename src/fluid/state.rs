@@ -22,6 +22,9 @@ pub struct IsphState<const D: usize> {
     pub reference_density: Vec<f64>,
     /// Outward wall normal at each particle (zero for fluid particles).
     pub wall_normal: Vec<SVector<f64, D>>,
+    /// Distance of each wall particle from the wall surface (all zero when not set, see
+    /// [`super::Isph::set_wall_distances`]).
+    pub wall_distance: Vec<f64>,
     /// The particle positions of the step whose PPE matrix the AMG hierarchy in use was built
     /// from, and that step's index (the hierarchy is kept for several steps,
     /// [`crate::linalg::KrylovOptions::amg_rebuild_interval`]); restoring rebuilds the same

@@ -18,7 +18,7 @@ use std::path::Path;
 const MAGIC: &[u8; 8] = b"RYUSHICP";
 
 /// Version of the checkpoint layout; a file of another version is refused.
-pub const CHECKPOINT_VERSION: u32 = 2;
+pub const CHECKPOINT_VERSION: u32 = 3;
 
 /// What a checkpoint holds.
 #[derive(Debug, Clone)]
@@ -90,6 +90,7 @@ pub fn checkpoint_bytes<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
     p.id.iter().for_each(|&i| w.u64(i));
     c.state.reference_density.iter().for_each(|&v| w.f64(v));
     w.vecs(&c.state.wall_normal);
+    c.state.wall_distance.iter().for_each(|&v| w.f64(v));
     // Version 2: the preconditioner's build step and positions (flag 0 = none).
     match &c.state.preconditioner {
         Some((step, positions)) => {
@@ -254,6 +255,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
     let id = (0..n).map(|_| r.u64()).collect::<Result<Vec<_>>>()?;
     let reference_density = r.f64s(n)?;
     let wall_normal = r.vecs::<D>(n)?;
+    let wall_distance = r.f64s(n)?;
     let preconditioner = match r.u32()? {
         0 => None,
         1 => {
@@ -285,6 +287,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
             last_acceleration,
             reference_density,
             wall_normal,
+            wall_distance,
             preconditioner,
         },
         frames,
@@ -317,6 +320,7 @@ mod tests {
             state: IsphState {
                 reference_density: vec![998.0, 997.5, 999.0, 1000.0],
                 wall_normal: vec![SVector::from([0.0, 0.0, -1.0]); 4],
+                wall_distance: vec![0.0, 0.5, 0.0, 1.5],
                 particles: p,
                 time: 0.3,
                 steps: 12,

@@ -37,6 +37,9 @@ pub struct CavityConfig {
     pub cfl: f64,
     /// Viscous number C_ν of the time-step limit Δt ≤ C_ν h²/ν.
     pub viscous_number: f64,
+    /// No-slip in the viscous term by the pairwise linear extrapolation through the wall
+    /// (Morris et al. 1997) instead of the Adami et al. (2012) wall velocity.
+    pub pairwise_wall_velocity: bool,
     /// Stop at this time even if not steady.
     pub max_time: f64,
     /// Steady when the kinetic energy changes by less than this, relative, per unit time.
@@ -63,6 +66,7 @@ impl CavityConfig {
             alpha: 0.01,
             cfl: 0.3,
             viscous_number: 0.25,
+            pairwise_wall_velocity: false,
             max_time: match re {
                 0..=100 => 15.0,
                 _ => 40.0,
@@ -159,7 +163,11 @@ pub fn build_cavity(cfg: &CavityConfig) -> Result<Isph<2>> {
         particles.push(x, ParticleKind::Fluid, dx * dx, 1.0);
     }
     let mut normals = vec![SVector::<f64, 2>::zeros(); particles.len()];
+    let mut distances = vec![0.0; particles.len()];
     for w in box_walls::<2>(SVector::zeros(), SVector::from([1.0, 1.0]), dx, layers) {
+        // Distance from the unit square (to a face, or to the corner point at a corner).
+        let nearest = w.position.map(|x| x.clamp(0.0, 1.0));
+        distances.push((w.position - nearest).norm());
         let i = particles.push(w.position, ParticleKind::Wall, dx * dx, 1.0);
         // The lid spans 0 < x < 1; the corner blocks belong to the fixed side walls.
         if w.face == (1, true) && w.position[0] > 0.0 && w.position[0] < 1.0 {
@@ -182,6 +190,9 @@ pub fn build_cavity(cfg: &CavityConfig) -> Result<Isph<2>> {
     };
     let mut sim = Isph::new(particles, kernel, options)?;
     sim.set_wall_normals(normals)?;
+    if cfg.pairwise_wall_velocity {
+        sim.set_wall_distances(distances)?;
+    }
     Ok(sim)
 }
 
