@@ -395,12 +395,7 @@ fn validate_operators(args: OperatorArgs) -> Result<(), Failure> {
     cfg.validate().context("validate operators")?;
     let mut log = |line: String| eprintln!("{line}");
     let study: Study = run_study(&cfg, &mut log).context("validate operators")?;
-    std::fs::create_dir_all(&args.out)
-        .map_err(|source| ryushi::Error::Io {
-            path: args.out.clone(),
-            source,
-        })
-        .context("creating the output folder")?;
+    create_out_dir(&args.out)?;
     let json = serde_json::to_string(&study).context("serialising the results")?;
     let results_path = args.out.join("results.json");
     std::fs::write(&results_path, &json)
@@ -434,12 +429,7 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
         ..SolidBenchConfig::default()
     };
     let report = run_solid(&cfg, &mut |line| eprintln!("{line}")).context("validate solid")?;
-    std::fs::create_dir_all(&args.out)
-        .map_err(|source| ryushi::Error::Io {
-            path: args.out.clone(),
-            source,
-        })
-        .context("creating the output folder")?;
+    create_out_dir(&args.out)?;
     let json = serde_json::to_string(&report).context("serialising the results")?;
     let results_path = args.out.join("results.json");
     std::fs::write(&results_path, &json)
@@ -483,28 +473,18 @@ fn validate_dambreak(args: DambreakArgs) -> Result<(), Failure> {
         "kernel_sum" => FreeSurface::kernel_sum(args.threshold.unwrap_or(0.9)),
         "position_divergence" => FreeSurface::position_divergence(args.threshold.unwrap_or(1.5)),
         other => {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
+            return Err(bad_input(
                 format!("--detection {other}"),
                 "kernel_sum or position_divergence",
-            ))
-            .into());
+            ));
         }
     };
     if !(args.max_t.is_finite() && args.max_t > 0.0) {
-        return Err(anyhow::Error::new(ryushi::Error::invalid(
-            format!("--max-t {}", args.max_t),
-            "a positive T",
-        ))
-        .into());
+        return Err(bad_input(format!("--max-t {}", args.max_t), "a positive T"));
     }
     cfg.max_t = args.max_t;
     if !args.no_plot {
-        std::fs::create_dir_all(&args.out)
-            .map_err(|source| ryushi::Error::Io {
-                path: args.out.clone(),
-                source,
-            })
-            .context("creating the output folder")?;
+        create_out_dir(&args.out)?;
     }
     let snapshot_times: Vec<f64> = if args.no_plot {
         Vec::new()
@@ -596,34 +576,25 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
     cfg.alpha = args.alpha;
     cfg.cfl = args.cfl;
     cfg.viscous_number = args.viscous_number;
-    if !(args.tolerance.is_finite() && args.tolerance > 0.0 && args.tolerance < 1.0) {
-        return Err(anyhow::Error::new(ryushi::Error::invalid(
-            format!("--tolerance {}", args.tolerance),
-            "a relative residual in (0, 1)",
-        ))
-        .into());
-    }
-    cfg.krylov.relative_tolerance = args.tolerance;
+    cfg.krylov.relative_tolerance = residual_tolerance(args.tolerance)?;
     cfg.krylov.preconditioner = match args.preconditioner.as_str() {
         "jacobi" => ryushi::linalg::Preconditioner::Jacobi,
         "amg" => ryushi::linalg::Preconditioner::Amg,
         other => {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
+            return Err(bad_input(
                 format!("--preconditioner {other}"),
                 "jacobi or amg",
-            ))
-            .into());
+            ));
         }
     };
     cfg.pairwise_wall_velocity = match args.wall_velocity.as_str() {
         "adami" => false,
         "pairwise" => true,
         other => {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
+            return Err(bad_input(
                 format!("--wall-velocity {other}"),
                 "adami or pairwise",
-            ))
-            .into());
+            ));
         }
     };
     if args.no_shifting {
@@ -631,11 +602,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
     }
     if let Some(t) = args.max_time {
         if !(t.is_finite() && t > 0.0) {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
-                format!("--max-time {t}"),
-                "a positive time",
-            ))
-            .into());
+            return Err(bad_input(format!("--max-time {t}"), "a positive time"));
         }
         cfg.max_time = t;
     }
@@ -703,12 +670,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
         100.0 * ph.rest / r.wall_s
     );
     if !args.no_plot {
-        std::fs::create_dir_all(&args.out)
-            .map_err(|source| ryushi::Error::Io {
-                path: args.out.clone(),
-                source,
-            })
-            .context("creating the output folder")?;
+        create_out_dir(&args.out)?;
         for f in plot_cavity(&sim, &r, &args.out).context("drawing the cavity plots")? {
             eprintln!("plot: {}", f.display());
         }
@@ -722,9 +684,7 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     use ryushi::validate::cavity::{CavityConfig, build_cavity};
     use std::time::Instant;
     if args.steps == 0 {
-        return Err(
-            anyhow::Error::new(ryushi::Error::invalid("--steps 0", "at least one step")).into(),
-        );
+        return Err(bad_input("--steps 0", "at least one step"));
     }
     let mut cfg = CavityConfig::new(args.re, args.nx);
     cfg.laplacian = LaplacianModel::from_name(&args.laplacian).context("--laplacian")?;
@@ -735,22 +695,14 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
         cfg.viscous_number = c;
     }
     if let Some(t) = args.tolerance {
-        if !(t.is_finite() && t > 0.0 && t < 1.0) {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
-                format!("--tolerance {t}"),
-                "a relative residual in (0, 1)",
-            ))
-            .into());
-        }
-        cfg.krylov.relative_tolerance = t;
+        cfg.krylov.relative_tolerance = residual_tolerance(t)?;
     }
     if let Some(t) = args.time {
         if !(t.is_finite() && t > 0.0) {
-            return Err(anyhow::Error::new(ryushi::Error::invalid(
+            return Err(bad_input(
                 format!("--time {t}"),
                 "a positive simulated time",
-            ))
-            .into());
+            ));
         }
     }
     let mut sim = build_cavity(&cfg).context("bench")?;
@@ -823,5 +775,33 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             100.0 * phases.total() / wall
         );
     }
+    Ok(())
+}
+
+/// A bad command-line value: exit code 2 with what was given and what is allowed.
+fn bad_input(what: impl Into<String>, expected: &str) -> Failure {
+    anyhow::Error::new(ryushi::Error::invalid(what, expected)).into()
+}
+
+/// `--tolerance`: a relative residual in (0, 1).
+fn residual_tolerance(t: f64) -> Result<f64, Failure> {
+    if t.is_finite() && t > 0.0 && t < 1.0 {
+        Ok(t)
+    } else {
+        Err(bad_input(
+            format!("--tolerance {t}"),
+            "a relative residual in (0, 1)",
+        ))
+    }
+}
+
+/// Creates the output folder (an I/O error names it).
+fn create_out_dir(dir: &std::path::Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|source| ryushi::Error::Io {
+            path: dir.to_path_buf(),
+            source,
+        })
+        .context("creating the output folder")?;
     Ok(())
 }

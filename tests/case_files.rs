@@ -1,19 +1,8 @@
 //! Case files: every broken case in `tests/bad_cases/` exits with 2 and names its key, the
 //! examples and templates check cleanly, `ryushi new` writes them and never overwrites.
 
-use std::process::Command;
-
-fn ryushi(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_ryushi"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::ryushi;
 
 #[test]
 fn every_bad_case_exits_2_with_a_message_naming_its_key() {

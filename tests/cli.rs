@@ -1,18 +1,7 @@
 //! The command line: bad arguments give a clear message and exit code 2, never a panic.
 
-use std::process::Command;
-
-fn ryushi(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_ryushi"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::ryushi;
 
 #[test]
 fn bad_arguments_exit_with_code_2_and_a_message() {

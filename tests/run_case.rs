@@ -11,17 +11,8 @@ use std::process::Command;
 
 const TINY: &str = "tests/cases/tiny_cavity.toml";
 
-fn ryushi(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_ryushi"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::ryushi;
 
 fn run_ok(args: &[&str]) -> String {
     let (code, out, err) = ryushi(args);

@@ -392,12 +392,12 @@ impl<const D: usize> Isph<D> {
 
         let t = Instant::now();
         let graph = &self.graph;
-        let (volume, ops) = self.stencils(graph)?;
+        let is_fluid = self.fluid_flags();
+        let (volume, ops) = self.stencils(graph, &is_fluid)?;
         phases.operators = t.elapsed().as_secs_f64();
 
         let t = Instant::now();
         let p = &self.particles;
-        let is_fluid: Vec<bool> = p.kind.iter().map(|k| *k == ParticleKind::Fluid).collect();
         let kernel = &self.kernel;
         let surface = surface_flags(&opts, graph, kernel, &volume, &is_fluid);
         // Viscous-term velocity: fluid as is, walls 2U_w − ũ_w (Adami et al. 2012, Eq. 23).
@@ -679,9 +679,22 @@ impl<const D: usize> Isph<D> {
 }
 
 impl<const D: usize> Isph<D> {
+    /// Which particles are fluid.
+    fn fluid_flags(&self) -> Vec<bool> {
+        self.particles
+            .kind
+            .iter()
+            .map(|k| *k == ParticleKind::Fluid)
+            .collect()
+    }
+
     /// The particle volumes V_i = m_i/ρ₀ and the step's operator stencils on `graph` (rows for
     /// the fluid particles only: the wall rows of the PPE are extrapolations).
-    fn stencils(&self, graph: &NeighbourGraph<D>) -> Result<(Vec<f64>, Operators<D>)> {
+    fn stencils(
+        &self,
+        graph: &NeighbourGraph<D>,
+        is_fluid: &[bool],
+    ) -> Result<(Vec<f64>, Operators<D>)> {
         let opts = &self.options;
         let volume: Vec<f64> = self
             .particles
@@ -689,13 +702,7 @@ impl<const D: usize> Isph<D> {
             .iter()
             .map(|m| m / opts.density)
             .collect();
-        let fluid_rows: Vec<bool> = self
-            .particles
-            .kind
-            .iter()
-            .map(|k| *k == ParticleKind::Fluid)
-            .collect();
-        let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(&fluid_rows)?;
+        let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(is_fluid)?;
         let ops = Operators::build(&input, opts.gradient, opts.laplacian, &opts.conditioning);
         Ok((volume, ops))
     }
@@ -705,14 +712,9 @@ impl<const D: usize> Isph<D> {
     /// its AMG hierarchy from.
     fn ppe_matrix_at(&self, positions: &[SVector<f64, D>]) -> Result<CsrMatrix> {
         let graph = self.search.build(positions)?;
-        let (volume, ops) = self.stencils(&graph)?;
+        let is_fluid = self.fluid_flags();
+        let (volume, ops) = self.stencils(&graph, &is_fluid)?;
         let n = positions.len();
-        let is_fluid: Vec<bool> = self
-            .particles
-            .kind
-            .iter()
-            .map(|k| *k == ParticleKind::Fluid)
-            .collect();
         let surface = surface_flags(&self.options, &graph, &self.kernel, &volume, &is_fluid);
         let zero_vectors = vec![SVector::<f64, D>::zeros(); n];
         let zeros = vec![0.0; n];

@@ -387,16 +387,7 @@ pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> R
     let span = (range.1 - range.0).max(1e-300);
     chart
         .draw_series(points.iter().zip(value).map(|(&(x, y), &v)| {
-            let t = ((v - range.0) / span).clamp(0.0, 1.0);
-            // Blue (low) through white to red (high).
-            let (r, g, b) = if t < 0.5 {
-                let s = t / 0.5;
-                (s, s, 1.0)
-            } else {
-                let s = (1.0 - t) / 0.5;
-                (1.0, s, s)
-            };
-            let c = RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8);
+            let c = diverging_colour((v - range.0) / span);
             Rectangle::new(
                 [
                     (x - size / 2.0, y - size / 2.0),
@@ -419,4 +410,21 @@ pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> R
         )
         .map_err(|e| plot_error(path, e))?;
     root.present().map_err(|e| plot_error(path, e))
+}
+
+/// Blue (t = 0) through white (½) to red (1); t is clamped to [0, 1], a non-finite t is white.
+pub(crate) fn diverging_colour(t: f64) -> RGBColor {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let (r, g, b) = if t < 0.5 {
+        let s = t / 0.5;
+        (s, s, 1.0)
+    } else {
+        let s = (1.0 - t) / 0.5;
+        (1.0, s, s)
+    };
+    RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }

@@ -86,23 +86,6 @@ pub fn find_pvd(dir: &Path) -> Result<PathBuf> {
     }
 }
 
-/// Blue → white → red, t in [0, 1].
-fn colour(t: f64) -> RGBColor {
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.5
-    };
-    let (r, g, b) = if t < 0.5 {
-        let s = t / 0.5;
-        (s, s, 1.0)
-    } else {
-        let s = (1.0 - t) / 0.5;
-        (1.0, s, s)
-    };
-    RGBColor((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
-}
-
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Plot {
         path: path.to_path_buf(),
@@ -147,7 +130,7 @@ fn draw_frame(
         .draw_series((0..frame.points.len()).map(|i| {
             let (x, y) = (frame.points[i][0], frame.points[i][1]);
             let c = if frame.is_fluid(i) {
-                colour((values[i] - range.0) / span)
+                super::plot::diverging_colour((values[i] - range.0) / span)
             } else {
                 RGBColor(150, 150, 150)
             };
@@ -168,7 +151,7 @@ fn draw_frame(
         let b = range.0 + span * (k + 1) as f64 / steps as f64;
         Rectangle::new(
             [(0.0, a), (1.0, b)],
-            colour((k as f64 + 0.5) / steps as f64).filled(),
+            super::plot::diverging_colour((k as f64 + 0.5) / steps as f64).filled(),
         )
     }))
     .map_err(|e| plot_error(path, e))?;

@@ -135,6 +135,11 @@ impl RowAccumulator {
     fn flush_into(&mut self, out: &mut CsrMatrix) {
         self.touched.sort_unstable();
         out.push_row(self.touched.iter().map(|&c| (c, self.value[c])));
+        self.reset();
+    }
+
+    /// Clears the touched entries for the next row.
+    fn reset(&mut self) {
         for &c in &self.touched {
             self.value[c] = 0.0;
             self.used[c] = false;
@@ -167,11 +172,7 @@ impl RowAccumulator {
                 .filter(|&&c| value[c].abs() >= drop * max)
                 .map(|&c| (c, value[c] * scale)),
         );
-        for &c in &self.touched {
-            self.value[c] = 0.0;
-            self.used[c] = false;
-        }
-        self.touched.clear();
+        self.reset();
     }
 }
 
