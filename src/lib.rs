@@ -15,6 +15,7 @@ pub mod kernel;
 pub mod linalg;
 pub mod neighbours;
 pub mod operators;
+pub mod rigid;
 pub mod run;
 pub mod scene;
 pub mod solid;

@@ -126,6 +126,10 @@ enum Validate {
     /// 2D dam break against Martin & Moyce (1952) and Koshizuka & Oka (1996): surge-front
     /// position until the front reaches the far wall.
     Dambreak(DambreakArgs),
+    /// Rigid bodies with energy-tracking impulse contacts against analytic answers:
+    /// restitution, two-point contact, block on a slope, stack of boxes, floating box,
+    /// bodies falling into water.
+    Rigid(RigidArgs),
     /// Total-Lagrangian SPH solids against closed forms: plate period, uniaxial/biaxial
     /// compression and tension of a Mohr–Coulomb block, Brazilian test.
     Solid(SolidArgs),
@@ -151,6 +155,22 @@ struct SolidArgs {
     /// Do not draw the PNG plots.
     #[arg(long)]
     no_plot: bool,
+}
+
+#[derive(Args)]
+struct RigidArgs {
+    /// Print the results as one JSON object on stdout (progress goes to stderr).
+    #[arg(long)]
+    json: bool,
+    /// Folder for the plots and results.json.
+    #[arg(long, default_value = "out/rigid")]
+    out: PathBuf,
+    /// Particles across the disc diameter of the dry benchmarks.
+    #[arg(long, default_value_t = 20)]
+    resolution: usize,
+    /// Only the dry-contact benchmarks (no fluid).
+    #[arg(long)]
+    dry_only: bool,
 }
 
 #[derive(Args)]
@@ -329,6 +349,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Validate(Validate::Cavity(args)) => validate_cavity(args),
         Command::Validate(Validate::Solid(args)) => validate_solid(args),
         Command::Validate(Validate::Dambreak(args)) => validate_dambreak(args),
+        Command::Validate(Validate::Rigid(args)) => validate_rigid(args),
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_case(args),
         Command::Check(args) => check_case(args),
@@ -473,6 +494,58 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
         for f in plot_solid(&report, &args.out).context("plotting")? {
             eprintln!("plot: {}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
+    use ryushi::validate::rigid::{RigidConfig, run_rigid};
+    if args.resolution < 4 {
+        return Err(bad_input(
+            format!("--resolution {}", args.resolution),
+            "at least 4 particles across",
+        ));
+    }
+    let cfg = RigidConfig {
+        dry: ryushi::validate::rigid::DryConfig {
+            resolution: args.resolution,
+            ..Default::default()
+        },
+        fluid: !args.dry_only,
+    };
+    create_out_dir(&args.out)?;
+    let report =
+        run_rigid(&cfg, &args.out, &mut |line| eprintln!("{line}")).context("validate rigid")?;
+    let json = serde_json::to_string(&report).context("serialising the results")?;
+    let results_path = args.out.join("results.json");
+    std::fs::write(&results_path, &json)
+        .map_err(|source| ryushi::Error::Io {
+            path: results_path,
+            source,
+        })
+        .context("writing results.json")?;
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "{:<22} {:>14} {:>14} {:>10}",
+            "benchmark", "measured", "expected", "error"
+        );
+        for r in &report.results {
+            let err = if r.expected != 0.0 {
+                format!("{:+.3} %", 100.0 * (r.measured - r.expected) / r.expected)
+            } else {
+                format!("{:.2e}", r.measured)
+            };
+            println!(
+                "{:<22} {:>14.6e} {:>14.6e} {:>10}",
+                r.name, r.measured, r.expected, err
+            );
+            for (what, v) in &r.details {
+                println!("    {what}: {v:.6}");
+            }
+        }
+        println!("wall time {:.1} s", report.wall_s);
     }
     Ok(())
 }

@@ -6,4 +6,5 @@ pub mod dambreak;
 pub mod functions;
 pub mod operators;
 pub mod reference;
+pub mod rigid;
 pub mod solid;

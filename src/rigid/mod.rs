@@ -1,0 +1,12 @@
+//! Rigid bodies resolved by particles, their contacts by the energy-tracking impulse (ETI)
+//! method, and their coupling with the ISPH fluid (NOTES §4; DESIGN.md `rigid/`).
+
+pub mod body;
+pub mod eti;
+pub mod shapes;
+pub mod system;
+
+pub use body::{Motion, RigidBody, lift, lower};
+pub use eti::{Contact, ContactBody, EtiOptions, EtiReport, resolve};
+pub use shapes::{BodyParticle, MassProperties, Shape, l_shape};
+pub use system::{ContactLaw, ContactTable, Plane, RigidReport, RigidSystem};

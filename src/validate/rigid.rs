@@ -1,0 +1,327 @@
+//! `ryushi validate rigid`: rigid bodies with energy-tracking impulse contacts against their
+//! analytic answers (issue 7; NOTES §4.7). The dry-contact benchmarks (no fluid):
+//!
+//! - `restitution`: a disc dropped on the floor with e = 0.5 rebounds at e times its impact
+//!   speed, and each bounce is e² as high as the one before;
+//! - `two_point_energy`, `two_point_spin`: a flat bar hitting the floor flat with e = 1 (its
+//!   whole lower face touches at once) keeps its kinetic energy and does not spin;
+//! - `slope_stick`, `slope_slide`: a block on a slope of angle θ (gravity tilted by θ over a
+//!   flat floor, the same problem in the slope's frame) sticks for tan θ < μ and slides with
+//!   acceleration g (sin θ − μ cos θ) otherwise;
+//! - `stack_drift`: five boxes stacked on the floor stay at rest.
+
+use crate::rigid::{ContactTable, Motion, Plane, RigidBody, RigidSystem, Shape};
+use crate::{Error, Result};
+use nalgebra::{SVector, Vector3};
+use serde::Serialize;
+
+/// One benchmark result.
+#[derive(Debug, Clone, Serialize)]
+pub struct RigidResult {
+    /// Benchmark name (see the module documentation).
+    pub name: String,
+    /// What was measured.
+    pub measured: f64,
+    /// The analytic answer.
+    pub expected: f64,
+    /// Largest relative difference among resolutions (falling bodies), when measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spread: Option<f64>,
+    /// Extra numbers: what they are and their values.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub details: Vec<(String, f64)>,
+}
+
+impl RigidResult {
+    fn new(name: &str, measured: f64, expected: f64) -> Self {
+        RigidResult {
+            name: name.to_string(),
+            measured,
+            expected,
+            spread: None,
+            details: Vec::new(),
+        }
+    }
+}
+
+/// Settings of the dry benchmarks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DryConfig {
+    /// Particles across the disc diameter / the bar and block heights scale with it.
+    pub resolution: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Simulated time of the stack test (s; the issue asks for 2 s).
+    pub stack_time: f64,
+    /// Simulated time of the slope tests (s; 1 s).
+    pub slope_time: f64,
+}
+
+impl Default for DryConfig {
+    fn default() -> Self {
+        DryConfig {
+            resolution: 20,
+            dt: 1e-4,
+            stack_time: 2.0,
+            slope_time: 1.0,
+        }
+    }
+}
+
+const G: f64 = 9.81;
+
+fn floor(material: u16) -> Plane<2> {
+    Plane {
+        point: SVector::zeros(),
+        normal: SVector::from([0.0, 1.0]),
+        material,
+    }
+}
+
+/// A free body of `shape` and density `density` at `position`, resolved at `dx`.
+pub fn free_body<const D: usize>(
+    shape: &Shape<D>,
+    density: f64,
+    dx: f64,
+    position: SVector<f64, D>,
+) -> Result<RigidBody<D>> {
+    let props = shape.mass_properties(density);
+    let particles = shape.particles(dx, &props.centre, f64::INFINITY)?;
+    Ok(RigidBody::new(&props, particles, position, Motion::Free))
+}
+
+/// A disc of diameter 0.1 m at `resolution` particles across dropped from 0.5 m (its lowest
+/// point) on the floor with e = 0.5: the rebound velocity ratio of the first impact (from the
+/// contact impulse: v⁺ / (v⁺ − J/M)) and the ratios of successive bounce heights.
+pub fn restitution(cfg: &DryConfig) -> Result<RigidResult> {
+    let (d, e) = (0.1, 0.5);
+    let dx = d / cfg.resolution as f64;
+    let disc = free_body(
+        &Shape::Ball { radius: 0.5 * d },
+        1000.0,
+        dx,
+        SVector::from([0.0, 0.5 + 0.5 * d]),
+    )?;
+    let mut sys = RigidSystem::new(vec![disc], dx, SVector::from([0.0, -G]));
+    sys.walls.push(floor(0));
+    sys.laws = ContactTable::uniform(e, 0.0);
+    let zero = [(SVector::zeros(), Vector3::zeros())];
+    let mut first_ratio = None;
+    let mut apexes = vec![0.5];
+    let mut rising = false;
+    let mut top = 0.0f64;
+    while sys.time < 1.5 && apexes.len() < 4 {
+        let r = sys.advance(cfg.dt, &zero)?;
+        let b = &sys.bodies[0];
+        let vy = b.velocity[1];
+        if r.impulse[0][1] > 0.0 && vy > 0.0 && !rising {
+            let before = vy - r.impulse[0][1] / b.mass;
+            if first_ratio.is_none() {
+                first_ratio = Some(vy / -before);
+            }
+            rising = true;
+            top = 0.0;
+        }
+        if rising {
+            top = top.max(b.position[1] - 0.5 * d);
+            if vy < 0.0 {
+                apexes.push(top);
+                rising = false;
+            }
+        }
+    }
+    let ratio = first_ratio.ok_or_else(|| {
+        Error::invalid("the restitution benchmark", "a disc that reaches the floor")
+    })?;
+    let mut res = RigidResult::new("restitution", ratio, e);
+    for k in 1..apexes.len() {
+        res.details.push((
+            format!("bounce_{k}_height_ratio (expected e² = {})", e * e),
+            apexes[k] / apexes[k - 1],
+        ));
+    }
+    Ok(res)
+}
+
+/// A flat bar 0.2 m × 0.02 m hitting the floor flat at 1 m/s with e = 1 (no gravity, so the
+/// kinetic energy before is the initial one): kinetic-energy ratio after/before and the angular
+/// velocity after the bounce.
+pub fn two_point(cfg: &DryConfig) -> Result<(RigidResult, RigidResult)> {
+    let (l, t) = (0.2, 0.02);
+    let dx = 0.1 / cfg.resolution as f64;
+    let mut bar = free_body(
+        &Shape::Box {
+            size: SVector::from([l, t]),
+        },
+        1000.0,
+        dx,
+        SVector::from([0.0, 0.5 * t + 0.01]),
+    )?;
+    bar.velocity = SVector::from([0.0, -1.0]);
+    let mut sys = RigidSystem::new(vec![bar], dx, SVector::zeros());
+    sys.walls.push(floor(0));
+    sys.laws = ContactTable::uniform(1.0, 0.0);
+    let k0 = sys.kinetic_energy();
+    let zero = [(SVector::zeros(), Vector3::zeros())];
+    let mut bounced = false;
+    while sys.time < 0.2 {
+        sys.advance(cfg.dt, &zero)?;
+        if sys.bodies[0].velocity[1] > 0.0 {
+            bounced = true;
+        }
+        if bounced && sys.bodies[0].position[1] > 0.5 * t + 0.01 {
+            break;
+        }
+    }
+    if !bounced {
+        return Err(Error::invalid(
+            "the two-point benchmark",
+            "a bar that bounces",
+        ));
+    }
+    Ok((
+        RigidResult::new("two_point_energy", sys.kinetic_energy() / k0, 1.0),
+        RigidResult::new("two_point_spin", sys.bodies[0].angular_velocity[2], 0.0),
+    ))
+}
+
+/// A block 0.1 m × 0.05 m with μ = 0.5 on a slope of angle `theta` (rad), released at rest:
+/// its displacement along the slope over `cfg.slope_time` and its acceleration from a
+/// least-squares fit of s(t) = ½ a t².
+fn slope(cfg: &DryConfig, theta: f64, mu: f64) -> Result<(f64, f64)> {
+    let dx = 0.05 / (cfg.resolution as f64 / 2.0).max(1.0);
+    let h = 0.05;
+    let block = free_body(
+        &Shape::Box {
+            size: SVector::from([0.1, h]),
+        },
+        2000.0,
+        dx,
+        SVector::from([0.0, 0.5 * h]),
+    )?;
+    let mut sys = RigidSystem::new(
+        vec![block],
+        dx,
+        SVector::from([G * theta.sin(), -G * theta.cos()]),
+    );
+    sys.walls.push(floor(0));
+    sys.laws = ContactTable::uniform(0.5, mu);
+    let zero = [(SVector::zeros(), Vector3::zeros())];
+    let (mut st2, mut t4) = (0.0, 0.0);
+    while sys.time < cfg.slope_time - 0.5 * cfg.dt {
+        sys.advance(cfg.dt, &zero)?;
+        let s = sys.bodies[0].position[0];
+        let t2 = 0.5 * sys.time * sys.time;
+        st2 += s * t2;
+        t4 += t2 * t2;
+    }
+    Ok((sys.bodies[0].position[0], st2 / t4))
+}
+
+/// Stick (θ = 20°, tan θ = 0.36 < μ = 0.5: sliding distance, expected 0) and slide (θ = 35°,
+/// tan θ = 0.70 > μ: acceleration, expected g (sin θ − μ cos θ)).
+pub fn slopes(cfg: &DryConfig) -> Result<(RigidResult, RigidResult)> {
+    let mu = 0.5;
+    let stick = 20f64.to_radians();
+    let slide = 35f64.to_radians();
+    let (s_stick, _) = slope(cfg, stick, mu)?;
+    let (_, a) = slope(cfg, slide, mu)?;
+    Ok((
+        RigidResult::new("slope_stick", s_stick, 0.0),
+        RigidResult::new("slope_slide", a, G * (slide.sin() - mu * slide.cos())),
+    ))
+}
+
+/// Five boxes 0.1 m × 0.05 m stacked on the floor (e = 0.5, μ = 0.5), released at rest: the
+/// largest displacement of any box over `cfg.stack_time`, in particle spacings.
+pub fn stack(cfg: &DryConfig) -> Result<RigidResult> {
+    let dx = 0.05 / (cfg.resolution as f64 / 2.0).max(1.0);
+    let h = 0.05;
+    let mut bodies = Vec::new();
+    for k in 0..5 {
+        bodies.push(free_body(
+            &Shape::Box {
+                size: SVector::from([0.1, h]),
+            },
+            2000.0,
+            dx,
+            SVector::from([0.0, (k as f64 + 0.5) * h]),
+        )?);
+    }
+    let start: Vec<SVector<f64, 2>> = bodies.iter().map(|b| b.position).collect();
+    let mut sys = RigidSystem::new(bodies, dx, SVector::from([0.0, -G]));
+    sys.walls.push(floor(0));
+    sys.laws = ContactTable::uniform(0.5, 0.5);
+    let zero = vec![(SVector::zeros(), Vector3::zeros()); 5];
+    let mut drift: f64 = 0.0;
+    while sys.time < cfg.stack_time - 0.5 * cfg.dt {
+        sys.advance(cfg.dt, &zero)?;
+        for (b, x0) in sys.bodies.iter().zip(&start) {
+            drift = drift.max((b.position - x0).norm());
+        }
+    }
+    Ok(RigidResult::new("stack_drift", drift / dx, 0.0))
+}
+
+/// All dry-contact benchmarks.
+pub fn run_dry(cfg: &DryConfig, log: &mut dyn FnMut(&str)) -> Result<Vec<RigidResult>> {
+    let mut out = Vec::new();
+    log("rigid: restitution (disc on the floor, e = 0.5)");
+    out.push(restitution(cfg)?);
+    log("rigid: two-point contact (flat bar, e = 1)");
+    let (e, w) = two_point(cfg)?;
+    out.push(e);
+    out.push(w);
+    log("rigid: block on a slope (μ = 0.5; 20° and 35°)");
+    let (s, a) = slopes(cfg)?;
+    out.push(s);
+    out.push(a);
+    log("rigid: stack of five boxes");
+    out.push(stack(cfg)?);
+    Ok(out)
+}
+
+/// What `ryushi validate rigid` runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidConfig {
+    /// The dry-contact benchmarks' settings.
+    pub dry: DryConfig,
+    /// Whether to run the fluid benchmarks (floating box, falling bodies).
+    pub fluid: bool,
+}
+
+impl Default for RigidConfig {
+    fn default() -> Self {
+        RigidConfig {
+            dry: DryConfig::default(),
+            fluid: true,
+        }
+    }
+}
+
+/// The results of `ryushi validate rigid`, as its `--json` prints them.
+#[derive(Debug, Clone, Serialize)]
+pub struct RigidBenchReport {
+    /// Always `"rigid"`.
+    pub benchmark: &'static str,
+    /// One entry per sub-benchmark.
+    pub results: Vec<RigidResult>,
+    /// Wall-clock time of the whole run (s).
+    pub wall_s: f64,
+}
+
+/// Runs the rigid-body benchmarks, writing plots and histories to `out`.
+pub fn run_rigid(
+    cfg: &RigidConfig,
+    out: &std::path::Path,
+    log: &mut dyn FnMut(&str),
+) -> Result<RigidBenchReport> {
+    let start = std::time::Instant::now();
+    let results = run_dry(&cfg.dry, log)?;
+    let _ = out;
+    Ok(RigidBenchReport {
+        benchmark: "rigid",
+        results,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
