@@ -168,9 +168,22 @@ struct RigidArgs {
     /// Particles across the disc diameter of the dry benchmarks.
     #[arg(long, default_value_t = 20)]
     resolution: usize,
-    /// Only the dry-contact benchmarks (no fluid).
+    /// Also run the fluid benchmarks (floating box, falling bodies). Not yet passing: the
+    /// free surface of still water is not at rest in the ISPH solver (see the README).
     #[arg(long)]
-    dry_only: bool,
+    fluid: bool,
+    /// Only the benchmarks whose name starts with this (e.g. floating, falling_square).
+    #[arg(long, default_value = "")]
+    only: String,
+    /// Falling-body resolutions D/Δx, coarsest to finest.
+    #[arg(long, value_delimiter = ',', default_value = "20,25,50")]
+    falling_resolutions: Vec<usize>,
+    /// Simulated time of the falling bodies (s).
+    #[arg(long, default_value_t = 1.0)]
+    falling_time: f64,
+    /// Simulated time of the floating box (s).
+    #[arg(long, default_value_t = 3.0)]
+    floating_time: f64,
 }
 
 #[derive(Args)]
@@ -511,7 +524,12 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
             resolution: args.resolution,
             ..Default::default()
         },
-        fluid: !args.dry_only,
+        fluid: args.fluid,
+        only: args.only,
+        falling_resolutions: args.falling_resolutions,
+        falling_time: args.falling_time,
+        floating_time: args.floating_time,
+        ..RigidConfig::default()
     };
     create_out_dir(&args.out)?;
     let report =

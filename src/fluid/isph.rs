@@ -25,6 +25,7 @@ use crate::linalg::{
 };
 use crate::neighbours::{NeighbourGraph, NeighbourSearch};
 use crate::operators::{Conditioning, GradientModel, LaplacianModel, Operators, StencilInput};
+use crate::scene::particles::NO_BODY;
 use crate::scene::{ParticleKind, Particles};
 use crate::{Error, Result};
 use nalgebra::SVector;
@@ -219,6 +220,9 @@ pub struct Isph<const D: usize> {
     /// Distance of each wall particle from the wall surface along its normal (0: unknown, the
     /// Adami et al. wall velocity is used instead of the pairwise extrapolation).
     wall_distance: Vec<f64>,
+    /// The force of the fluid on each particle of a body (wall particles with a body id) in
+    /// the last step; zero elsewhere (see [`Isph::body_particle_forces`]).
+    body_force: Vec<SVector<f64, D>>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -288,6 +292,7 @@ impl<const D: usize> Isph<D> {
             surface,
             band,
             wall_distance: vec![0.0; n],
+            body_force: vec![SVector::zeros(); n],
         })
     }
 
@@ -349,6 +354,24 @@ impl<const D: usize> Isph<D> {
         }
         self.wall_normal = normals;
         Ok(())
+    }
+
+    /// Sets the wall normal of particle `i` (a body particle that has rotated).
+    pub fn set_wall_normal(&mut self, i: usize, normal: SVector<f64, D>) {
+        self.wall_normal[i] = normal;
+    }
+
+    /// The force of the fluid on each body particle (wall particles with a body id; zero for
+    /// the others) in the last step, by action and reaction from the symmetric SPH pair forces
+    /// (NOTES §4.3): f_a = Σ_i [V_i V_a (p_i + p_a) ∇_i W_ia − m_i ν c_ia (ũ_a − u_i)], the
+    /// pressure part the momentum-conserving pair form (Monaghan 1992, Eq. 3.3, with ρ = ρ₀)
+    /// with the PPE's wall pressure p_a, the viscous part minus the viscous acceleration the
+    /// pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
+    /// al. wall velocity). Summed over a body it is the fluid force whose integral over a
+    /// submerged body at rest is the buoyancy ρ₀ g V: the body–body pairs that would complete
+    /// −Σ_a V_a ∇p_a cancel in pairs.
+    pub fn body_particle_forces(&self) -> &[SVector<f64, D>] {
+        &self.body_force
     }
 
     /// Sets each wall particle's distance d_w from the wall surface (along its normal; 0 for
@@ -551,11 +574,13 @@ impl<const D: usize> Isph<D> {
                 }
             })
             .collect();
-        // Density at the predicted positions, on this step's pairs (walls do not move).
+        // Density at the predicted positions, on this step's pairs (walls do not move; the
+        // particles of a body move with it).
+        let moves = |j: usize| is_fluid[j] || p.body[j] != NO_BODY;
         let rho_star: Vec<f64> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let move_i = if is_fluid[i] {
+                let move_i = if moves(i) {
                     u_star[i] * dt
                 } else {
                     SVector::zeros()
@@ -563,7 +588,7 @@ impl<const D: usize> Isph<D> {
                 let mut rho = p.mass[i] * kernel.w(0.0);
                 for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
                     let j = j as usize;
-                    let move_j = if is_fluid[j] {
+                    let move_j = if moves(j) {
                         u_star[j] * dt
                     } else {
                         SVector::zeros()
@@ -665,9 +690,15 @@ impl<const D: usize> Isph<D> {
                     .fold(SVector::zeros(), |acc, ((&j, g), d)| {
                         let j = j as usize;
                         let pj = if !is_fluid[j] && wn[j].norm_squared() > 0.0 && is_fluid[i] {
+                            // Along the normal the projection's Neumann condition; along the
+                            // wall the hydrostatic variation ρ₀ g·d_t (without it a fluid
+                            // particle beside a vertical wall saw its own pressure at every
+                            // height there and sank along the wall).
                             let nj = wn[j];
+                            let dn = d.dot(&nj);
                             pressure[i]
-                                + rho0 / dt * (u_star[i] - p.velocity[j]).dot(&nj) * d.dot(&nj)
+                                + rho0 / dt * (u_star[i] - p.velocity[j]).dot(&nj) * dn
+                                + rho0 * opts.gravity.dot(&(d - nj * dn))
                         } else {
                             pressure[j]
                         };
@@ -772,6 +803,19 @@ impl<const D: usize> Isph<D> {
             }
             max_acc = max_acc.max(((u_new[i] - p.velocity[i]) / dt).norm());
         }
+        if p.body.iter().any(|&b| b != NO_BODY) {
+            self.body_force = body_forces(
+                p,
+                graph,
+                kernel,
+                &is_fluid,
+                &volume,
+                &pressure,
+                &ops.laplacian.weights,
+                &u_visc,
+                opts.viscosity,
+            );
+        }
         let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());
         let surface_particles = surface.iter().filter(|&&s| s).count();
         for i in 0..n {
@@ -847,7 +891,12 @@ impl<const D: usize> Isph<D> {
                 ops.laplacian.use_standard_rows(&input, &band);
             }
             if opts.gradient != GradientModel::Standard {
-                ops.gradient.use_standard_rows(&input, &band);
+                // The surface particles themselves keep the corrected gradient: theirs is the
+                // most truncated support, where the standard gradient sees about half of ∇p
+                // (still water's surface layer would fall at ~g/2).
+                let inner_band: Vec<bool> =
+                    band.iter().zip(&surface).map(|(&b, &s)| b && !s).collect();
+                ops.gradient.use_standard_rows(&input, &inner_band);
             }
         }
         Ok(StepStencils {
@@ -911,6 +960,49 @@ fn fluid_shepard<const D: usize>(
         }
     }
     (sw > 0.0).then(|| sv / sw)
+}
+
+/// The fluid force on each body particle (see [`Isph::body_particle_forces`]).
+#[allow(clippy::too_many_arguments)]
+fn body_forces<const D: usize>(
+    p: &Particles<D>,
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    is_fluid: &[bool],
+    volume: &[f64],
+    pressure: &[f64],
+    laplacian: &[f64],
+    u_visc: &[SVector<f64, D>],
+    viscosity: f64,
+) -> Vec<SVector<f64, D>> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|a| {
+            if is_fluid[a] || p.body[a] == NO_BODY {
+                return SVector::zeros();
+            }
+            let mut f = SVector::<f64, D>::zeros();
+            for (&i, d) in graph.neighbours_of(a).iter().zip(graph.displacements_of(a)) {
+                let i = i as usize;
+                if !is_fluid[i] {
+                    continue;
+                }
+                // d = x_i − x_a; ∇_i W_ia = W'(r) (x_i − x_a)/r.
+                let r = d.norm();
+                if r > 0.0 {
+                    let grad_i = kernel.gradient(d, r);
+                    f += grad_i * (volume[i] * volume[a] * (pressure[i] + pressure[a]));
+                }
+                // The viscous pair term of fluid row i (its weight for neighbour a).
+                let row = graph.neighbours_of(i);
+                if let Some(k) = row.iter().position(|&j| j as usize == a) {
+                    let c = laplacian[graph.pair_range(i).start + k];
+                    f -= (u_visc[a] - p.velocity[i]) * (p.mass[i] * viscosity * c);
+                }
+            }
+            f
+        })
+        .collect()
 }
 
 /// Component-wise Laplacian of a vector field with the step's Laplacian stencil.

@@ -7,4 +7,5 @@ pub mod functions;
 pub mod operators;
 pub mod reference;
 pub mod rigid;
+pub mod rigid_fluid;
 pub mod solid;

@@ -33,7 +33,7 @@ pub struct RigidResult {
 }
 
 impl RigidResult {
-    fn new(name: &str, measured: f64, expected: f64) -> Self {
+    pub(crate) fn new(name: &str, measured: f64, expected: f64) -> Self {
         RigidResult {
             name: name.to_string(),
             measured,
@@ -282,19 +282,35 @@ pub fn run_dry(cfg: &DryConfig, log: &mut dyn FnMut(&str)) -> Result<Vec<RigidRe
 }
 
 /// What `ryushi validate rigid` runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RigidConfig {
     /// The dry-contact benchmarks' settings.
     pub dry: DryConfig,
-    /// Whether to run the fluid benchmarks (floating box, falling bodies).
+    /// Whether to run the fluid benchmarks (floating box, falling bodies; off by default:
+    /// not yet passing, the still-water free surface is not at rest).
     pub fluid: bool,
+    /// Only the benchmarks whose name starts with this (all when empty).
+    pub only: String,
+    /// Particles across the floating box's height.
+    pub floating_resolution: usize,
+    /// Simulated time of the floating box (s).
+    pub floating_time: f64,
+    /// Particles across the falling bodies (D/Δx), coarsest to finest.
+    pub falling_resolutions: Vec<usize>,
+    /// Simulated time of the falling bodies (s).
+    pub falling_time: f64,
 }
 
 impl Default for RigidConfig {
     fn default() -> Self {
         RigidConfig {
             dry: DryConfig::default(),
-            fluid: true,
+            fluid: false,
+            only: String::new(),
+            floating_resolution: 20,
+            floating_time: 3.0,
+            falling_resolutions: vec![20, 25, 50],
+            falling_time: 1.0,
         }
     }
 }
@@ -306,22 +322,126 @@ pub struct RigidBenchReport {
     pub benchmark: &'static str,
     /// One entry per sub-benchmark.
     pub results: Vec<RigidResult>,
+    /// The falling bodies' trajectories.
+    pub trajectories: Vec<super::rigid_fluid::Trajectory>,
     /// Wall-clock time of the whole run (s).
     pub wall_s: f64,
 }
 
-/// Runs the rigid-body benchmarks, writing plots and histories to `out`.
+/// The largest distance between a trajectory and the finest one at the same times (linear
+/// interpolation of the finest), over the finest one's largest displacement from its start.
+pub fn trajectory_spread(
+    coarse: &super::rigid_fluid::Trajectory,
+    fine: &super::rigid_fluid::Trajectory,
+) -> f64 {
+    let f = &fine.samples;
+    let (x0, y0) = (f[0].1, f[0].2);
+    let travel = f
+        .iter()
+        .map(|s| ((s.1 - x0).powi(2) + (s.2 - y0).powi(2)).sqrt())
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    let mut k = 0;
+    for s in &coarse.samples {
+        while k + 1 < f.len() && f[k + 1].0 < s.0 {
+            k += 1;
+        }
+        if k + 1 >= f.len() {
+            break;
+        }
+        let (a, b) = (f[k], f[k + 1]);
+        let w = ((s.0 - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+        let (x, y) = (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2));
+        worst = worst.max(((s.1 - x).powi(2) + (s.2 - y).powi(2)).sqrt());
+    }
+    if travel > 0.0 { worst / travel } else { 0.0 }
+}
+
+/// Runs the rigid-body benchmarks, writing the falling bodies' trajectories to `out`.
 pub fn run_rigid(
     cfg: &RigidConfig,
     out: &std::path::Path,
     log: &mut dyn FnMut(&str),
 ) -> Result<RigidBenchReport> {
+    use super::rigid_fluid::{falling_body, floating_box};
     let start = std::time::Instant::now();
-    let results = run_dry(&cfg.dry, log)?;
-    let _ = out;
+    let wanted = |name: &str| cfg.only.is_empty() || name.starts_with(cfg.only.as_str());
+    let mut results: Vec<RigidResult> = if ["restitution", "two_point", "slope", "stack"]
+        .iter()
+        .any(|n| wanted(n))
+    {
+        run_dry(&cfg.dry, log)?
+            .into_iter()
+            .filter(|r| wanted(&r.name))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut trajectories = Vec::new();
+    if cfg.fluid && wanted("floating") {
+        results.push(floating_box(
+            cfg.floating_resolution,
+            cfg.floating_time,
+            log,
+        )?);
+    }
+    if cfg.fluid {
+        for name in ["cylinder", "square", "l_shape"] {
+            let full = format!("falling_{name}");
+            if !wanted(&full) {
+                continue;
+            }
+            let mut runs = Vec::new();
+            for &res in &cfg.falling_resolutions {
+                runs.push(falling_body(name, res, cfg.falling_time, log)?);
+            }
+            let fine = runs.last().expect("at least one resolution");
+            let spread = runs[..runs.len() - 1]
+                .iter()
+                .map(|r| trajectory_spread(r, fine))
+                .fold(0.0, f64::max);
+            let end = fine.samples.last().expect("samples");
+            let mut res = RigidResult::new(&full, end.2, f64::NAN);
+            res.spread = Some(spread);
+            for r in &runs {
+                let e = r.samples.last().expect("samples");
+                res.details
+                    .push((format!("D/dx={} final y (m)", r.resolution), e.2));
+                res.details
+                    .push((format!("D/dx={} final x (m)", r.resolution), e.1));
+                res.details
+                    .push((format!("D/dx={} final angle (rad)", r.resolution), e.3));
+                res.details
+                    .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
+            }
+            write_trajectories(&runs, out, &full)?;
+            trajectories.extend(runs);
+            results.push(res);
+        }
+    }
     Ok(RigidBenchReport {
         benchmark: "rigid",
         results,
+        trajectories,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Writes `NAME.csv` with columns resolution, t, x, y, angle.
+fn write_trajectories(
+    runs: &[super::rigid_fluid::Trajectory],
+    out: &std::path::Path,
+    name: &str,
+) -> Result<()> {
+    let mut text = String::from("resolution,t,x,y,angle\n");
+    for r in runs {
+        for s in &r.samples {
+            text.push_str(&format!(
+                "{},{:.6e},{:.9e},{:.9e},{:.9e}\n",
+                r.resolution, s.0, s.1, s.2, s.3
+            ));
+        }
+    }
+    let path = out.join(format!("{name}.csv"));
+    std::fs::write(&path, text).map_err(|source| Error::Io { path, source })
 }

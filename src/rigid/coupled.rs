@@ -1,0 +1,192 @@
+//! Rigid bodies in an ISPH fluid (NOTES §4.3, §4.6): the particles of each body are moving
+//! wall particles of the fluid solver; per step the fluid step (its PPE sees the bodies'
+//! velocities in the wall rows) gives the fluid force and torque on each body, the bodies are
+//! advanced with their contacts by ETI in sub-steps, and their particles are placed and given
+//! the rigid velocity field and rotated normals for the next fluid step.
+//!
+//! Bodies lighter than the water they displace are unstable in a plain staggered scheme
+//! (the pressure force answers the body's own acceleration one step late, and the added mass
+//! m_a exceeds the body's mass M). The body equation is therefore written with an estimate
+//! m̃_a of the added mass on both sides (the artificial added mass of the partitioned-coupling
+//! literature, e.g. Idelsohn, Del Pin, Rossi & Oñate 2009):
+//! (M + m̃_a) (Vⁿ⁺¹ − Vⁿ)/Δt = F_fluid + M g + m̃_a (Vⁿ − Vⁿ⁻¹)/Δt, which has the same steady
+//! acceleration as M a = F + M g but damps the one-step-late feedback (amplification
+//! (m̃_a − m_a)/(M + m̃_a) instead of −m_a/M).
+
+use super::body::{lift, lower};
+use super::system::{RigidReport, RigidSystem};
+use crate::fluid::{Isph, IsphOptions, StepReport};
+use crate::kernel::Kernel;
+use crate::scene::{ParticleKind, Particles};
+use crate::{Error, Result};
+use nalgebra::{SVector, Vector3};
+
+/// An ISPH fluid with rigid bodies.
+#[derive(Debug)]
+pub struct FluidBodies<const D: usize> {
+    /// The fluid solver; the bodies' particles are its wall particles with a body id.
+    pub fluid: Isph<D>,
+    /// The bodies, walls and contact laws.
+    pub bodies: RigidSystem<D>,
+    /// For each body, (body-particle index, fluid-particle index) of its particles in the fluid.
+    map: Vec<Vec<(usize, usize)>>,
+    /// Added-mass estimate m̃_a of each body (translation) and the matching rotational one.
+    added_mass: Vec<(f64, f64)>,
+    /// Each body's velocity and angular velocity before the last step.
+    previous: Vec<(SVector<f64, D>, Vector3<f64>)>,
+    /// Fluid force and torque on each body in the last step.
+    pub forces: Vec<(SVector<f64, D>, Vector3<f64>)>,
+}
+
+/// What one coupled step did.
+#[derive(Debug, Clone)]
+pub struct CoupledReport {
+    /// The fluid step.
+    pub fluid: StepReport,
+    /// The bodies' step.
+    pub bodies: RigidReport,
+}
+
+impl<const D: usize> FluidBodies<D> {
+    /// Couples `bodies` with the fluid and wall particles `particles` (with `wall_normals`, one
+    /// per particle, zero for fluid). Each body contributes its particles no deeper than the
+    /// kernel support below its surface (all the fluid sees) as wall particles of mass ρ₀Δx^D.
+    /// `added_mass[b]` is the added-mass estimate of body b (0 for none; the displaced fluid
+    /// mass is a good one for bluff bodies).
+    pub fn new(
+        mut particles: Particles<D>,
+        wall_normals: Vec<SVector<f64, D>>,
+        kernel: Kernel,
+        options: IsphOptions<D>,
+        bodies: RigidSystem<D>,
+        added_mass: Vec<f64>,
+    ) -> Result<Self> {
+        if wall_normals.len() != particles.len() || added_mass.len() != bodies.bodies.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} wall normals for {} particles, {} added masses for {} bodies",
+                    wall_normals.len(),
+                    particles.len(),
+                    added_mass.len(),
+                    bodies.bodies.len()
+                ),
+                "one normal per particle and one added mass per body",
+            ));
+        }
+        let dx = bodies.spacing;
+        let volume = dx.powi(D as i32);
+        let depth = kernel.support_radius() + 0.5 * dx;
+        let mut normals = wall_normals;
+        let mut map = Vec::new();
+        for (bi, b) in bodies.bodies.iter().enumerate() {
+            let mut m = Vec::new();
+            for a in 0..b.particles.len() {
+                if b.particles[a].depth > depth {
+                    continue;
+                }
+                let x = b.particle_position(a);
+                let i = particles.push(x, ParticleKind::Wall, volume, options.density);
+                particles.velocity[i] = b.point_velocity(&x);
+                particles.body[i] = bi as u32;
+                normals.push(b.particle_normal(a));
+                m.push((a, i));
+            }
+            map.push(m);
+        }
+        let mut fluid = Isph::new(particles, kernel, options)?;
+        fluid.set_wall_normals(normals)?;
+        let previous = bodies
+            .bodies
+            .iter()
+            .map(|b| (b.velocity, b.angular_velocity))
+            .collect();
+        let added = bodies
+            .bodies
+            .iter()
+            .zip(&added_mass)
+            .map(|(b, &ma)| {
+                // Rotational estimate: the same ratio to the body's own inertia.
+                let ratio = ma / b.mass;
+                (ma, ratio)
+            })
+            .collect();
+        let n = bodies.bodies.len();
+        Ok(FluidBodies {
+            fluid,
+            bodies,
+            map,
+            added_mass: added,
+            previous,
+            forces: vec![(SVector::zeros(), Vector3::zeros()); n],
+        })
+    }
+
+    /// Fluid indices of body `b`'s particles.
+    pub fn body_particles(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
+        self.map[b].iter().map(|&(_, i)| i)
+    }
+
+    /// One coupled step: fluid, then the bodies over the same Δt, then the body particles.
+    pub fn step(&mut self) -> Result<CoupledReport> {
+        let fluid = self.fluid.step()?;
+        let dt = fluid.dt;
+        // Fluid force and torque on each body.
+        let f = self.fluid.body_particle_forces();
+        let x = &self.fluid.particles.position;
+        for (b, m) in self.map.iter().enumerate() {
+            let centre = self.bodies.bodies[b].position;
+            let mut force = SVector::<f64, D>::zeros();
+            let mut torque = Vector3::zeros();
+            for &(_, i) in m {
+                force += f[i];
+                torque += lift(&(x[i] - centre)).cross(&lift(&f[i]));
+            }
+            self.forces[b] = (force, torque);
+        }
+        // Artificial added mass: (M + m̃)(Vⁿ⁺¹ − Vⁿ) = Δt (F + M g) + m̃ (Vⁿ − Vⁿ⁻¹), the
+        // previous acceleration without its contact impulses, passed to the bodies as the
+        // force M a − M g on their own mass.
+        let mut effective = Vec::with_capacity(self.forces.len());
+        for (b, body) in self.bodies.bodies.iter().enumerate() {
+            let (ma, ratio) = self.added_mass[b];
+            let (force, torque) = self.forces[b];
+            let (v_prev, w_prev) = self.previous[b];
+            let m = body.mass;
+            // Acceleration a = (F + M g + m̃ a_prev)/(M + m̃), with a_prev = (Vⁿ − Vⁿ⁻¹)/Δt;
+            // passed on as the force M a − M g on mass M.
+            let a_prev = (body.velocity - v_prev) / dt;
+            let g = self.bodies.gravity;
+            let accel = (force + g * m + a_prev * ma) / (m + ma);
+            let f_eff = (accel - g) * m;
+            // Rotation: I α = T, relaxed in the same ratio.
+            let alpha_prev = (body.angular_velocity - w_prev) / dt;
+            let iw = body.world_inertia();
+            let t_eff = (torque + iw * alpha_prev * ratio) / (1.0 + ratio);
+            effective.push((f_eff, t_eff));
+        }
+        let before: Vec<(SVector<f64, D>, Vector3<f64>)> = self
+            .bodies
+            .bodies
+            .iter()
+            .map(|b| (b.velocity, b.angular_velocity))
+            .collect();
+        let bodies = self.bodies.advance(dt, &effective)?;
+        self.previous = before
+            .iter()
+            .zip(&self.bodies.bodies)
+            .zip(&bodies.impulse)
+            .map(|(((v, w), b), j)| (v + lower::<D>(j) / b.mass, *w))
+            .collect();
+        // Place the body particles for the next fluid step.
+        for (b, m) in self.map.iter().enumerate() {
+            let body = &self.bodies.bodies[b];
+            for &(a, i) in m {
+                let xa = body.particle_position(a);
+                self.fluid.particles.position[i] = xa;
+                self.fluid.particles.velocity[i] = body.point_velocity(&xa);
+                self.fluid.set_wall_normal(i, body.particle_normal(a));
+            }
+        }
+        Ok(CoupledReport { fluid, bodies })
+    }
+}

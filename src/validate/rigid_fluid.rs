@@ -1,0 +1,292 @@
+//! The fluid benchmarks of `ryushi validate rigid` (issue 7): a floating box at its equilibrium
+//! draft, and bodies falling into a water tank (cylinder, square, L-shape), with the
+//! resolution study of their trajectories. 2D, per metre of depth.
+
+use super::rigid::RigidResult;
+use crate::boundary::box_walls;
+use crate::fluid::{FreeSurface, IsphOptions, PositionUpdate, Shifting, WallPressure};
+use crate::kernel::{Kernel, KernelKind};
+use crate::linalg::KrylovOptions;
+use crate::operators::{GradientModel, LaplacianModel};
+use crate::rigid::{
+    ContactTable, FluidBodies, Motion, Plane, RigidBody, RigidSystem, Shape, l_shape,
+};
+use crate::scene::{ParticleKind, Particles, lattice_points};
+use crate::{Error, Result};
+use nalgebra::{SVector, Vector2};
+use serde::Serialize;
+
+const RHO_WATER: f64 = 1000.0;
+const G: f64 = 9.81;
+
+/// A water tank [0, W] × [0, H] (open top) filled to `depth`, with `bodies` carved out of the
+/// water (fluid particles inside a body or within 0.75 Δx of a body particle are removed),
+/// coupled as [`FluidBodies`] with the added-mass estimates ρ_w `volumes`; the floor and side
+/// walls are also contact planes.
+pub fn tank_with_bodies(
+    width: f64,
+    height: f64,
+    depth: f64,
+    dx: f64,
+    bodies: Vec<RigidBody<2>>,
+    volumes: &[f64],
+    laws: ContactTable,
+) -> Result<FluidBodies<2>> {
+    let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2)?;
+    let layers = (kernel.support_radius() / dx).ceil() as usize;
+    let nx = (width / dx).round() as usize;
+    let ny = (depth / dx).round() as usize;
+    let body_points: Vec<SVector<f64, 2>> = bodies
+        .iter()
+        .flat_map(|b| (0..b.particles.len()).map(move |a| b.particle_position(a)))
+        .collect();
+    let mut particles = Particles::<2>::new();
+    for x in lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [nx, ny]) {
+        let near = body_points.iter().any(|y| (x - y).norm() < 0.75 * dx);
+        if !near {
+            particles.push(x, ParticleKind::Fluid, dx * dx, RHO_WATER);
+        }
+    }
+    let mut normals = vec![SVector::<f64, 2>::zeros(); particles.len()];
+    for w in box_walls::<2>(SVector::zeros(), SVector::from([width, height]), dx, layers) {
+        if w.face == (1, true) {
+            continue;
+        }
+        particles.push(w.position, ParticleKind::Wall, dx * dx, RHO_WATER);
+        normals.push(w.normal);
+    }
+    let options = IsphOptions {
+        density: RHO_WATER,
+        viscosity: 1e-6,
+        gravity: SVector::from([0.0, -G]),
+        alpha: 0.01,
+        gradient: GradientModel::Corrected,
+        laplacian: LaplacianModel::SecondOrder,
+        krylov: KrylovOptions {
+            relative_tolerance: 1e-6,
+            max_iterations: 5000,
+            ..KrylovOptions::default()
+        },
+        shifting: Some(Shifting::default()),
+        cfl: 0.2,
+        free_surface: Some(FreeSurface::kernel_sum(0.95)),
+        position_update: PositionUpdate::Projected,
+        wall_pressure: WallPressure::Pairwise,
+        ..IsphOptions::default()
+    };
+    // The added-mass estimate: the water mass of the whole body's volume (a circle's added
+    // mass is exactly ρ_w V; other bluff bodies' are of that order).
+    let added: Vec<f64> = volumes.iter().map(|v| v * RHO_WATER).collect();
+    let mut sys = RigidSystem::new(bodies, dx, SVector::from([0.0, -G]));
+    sys.laws = laws;
+    sys.walls = vec![
+        Plane {
+            point: SVector::zeros(),
+            normal: SVector::from([0.0, 1.0]),
+            material: 0,
+        },
+        Plane {
+            point: SVector::zeros(),
+            normal: SVector::from([1.0, 0.0]),
+            material: 0,
+        },
+        Plane {
+            point: SVector::from([width, 0.0]),
+            normal: SVector::from([-1.0, 0.0]),
+            material: 0,
+        },
+    ];
+    FluidBodies::new(particles, normals, kernel, options, sys, added)
+}
+
+/// A free body of `shape` (shape frame) and density `density` with its centre of mass at
+/// `centre`, resolved at `dx`.
+pub fn body(
+    shape: &Shape<2>,
+    density: f64,
+    dx: f64,
+    centre: SVector<f64, 2>,
+) -> Result<RigidBody<2>> {
+    let props = shape.mass_properties(density);
+    let particles = shape.particles(dx, &props.centre, f64::INFINITY)?;
+    Ok(RigidBody::new(&props, particles, centre, Motion::Free))
+}
+
+/// A box 0.2 m × 0.1 m of density 500 kg/m³ in a tank 0.6 m wide with 0.3 m of water,
+/// released with a draft of 0.04 m (equilibrium: ρ_b/ρ_w × 0.1 = 0.05 m) at `resolution`
+/// particles across its height; runs to `end_time` and reports the mean draft over its second
+/// half, the draft measured from the water level that the fluid's volume gives,
+/// L = (N_f Δx² + B d)/W, so d = (N_f Δx²/W − y_bottom)/(1 − B/W).
+pub fn floating_box(
+    resolution: usize,
+    end_time: f64,
+    log: &mut dyn FnMut(&str),
+) -> Result<RigidResult> {
+    let (w, depth, bw, bh, rho_b) = (0.6, 0.3, 0.2, 0.1, 500.0);
+    let dx = bh / resolution as f64;
+    let draft0 = 0.04;
+    let shape = Shape::Box {
+        size: SVector::from([bw, bh]),
+    };
+    let b = body(
+        &shape,
+        rho_b,
+        dx,
+        SVector::from([0.5 * w, depth - draft0 + 0.5 * bh]),
+    )?;
+    let mut sim = tank_with_bodies(
+        w,
+        0.6,
+        depth,
+        dx,
+        vec![b],
+        &[bw * bh],
+        ContactTable::uniform(0.5, 0.0),
+    )?;
+    let n_fluid = sim
+        .fluid
+        .particles
+        .kind
+        .iter()
+        .filter(|k| **k == ParticleKind::Fluid)
+        .count() as f64;
+    let draft_of = |y_bottom: f64| (n_fluid * dx * dx / w - y_bottom) / (1.0 - bw / w);
+    let (mut sum, mut count) = (0.0, 0usize);
+    let mut next_log = 0.0;
+    while sim.fluid.time < end_time {
+        let r = sim.step()?;
+        let y_bottom = sim.bodies.bodies[0].position[1] - 0.5 * bh;
+        let d = draft_of(y_bottom);
+        if sim.fluid.time > 0.5 * end_time {
+            sum += d * r.fluid.dt;
+            count += 1;
+        }
+        if sim.fluid.time >= next_log {
+            log(&format!(
+                "floating box: t = {:.3} s, draft {:.5} m, dt {:.2e}, ppe {}",
+                sim.fluid.time, d, r.fluid.dt, r.fluid.ppe_iterations
+            ));
+            next_log += 0.25;
+        }
+    }
+    if count == 0 {
+        return Err(Error::invalid(
+            "floating box end time",
+            "a positive end time",
+        ));
+    }
+    let _ = count;
+    let mean = sum / (sim.fluid.time - 0.5 * end_time);
+    let mut res = RigidResult::new("floating_draft", mean, rho_b / RHO_WATER * bh);
+    res.details
+        .push(("particles".into(), sim.fluid.particles.len() as f64));
+    res.details.push(("steps".into(), sim.fluid.steps as f64));
+    Ok(res)
+}
+
+/// One falling-body trajectory: (t, x, y, angle) of the centre of mass.
+#[derive(Debug, Clone, Serialize)]
+pub struct Trajectory {
+    /// Body name: cylinder, square, l_shape.
+    pub name: String,
+    /// Particles across the body size D.
+    pub resolution: usize,
+    /// (t, x, y, θ) after every step.
+    pub samples: Vec<(f64, f64, f64, f64)>,
+    /// Particles in the simulation.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: usize,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// The falling-body shapes of size D = 50 mm: a cylinder of diameter D, a square of side D and
+/// an L of outer size D with arms 0.4 D thick.
+pub fn falling_shape(name: &str) -> Result<Shape<2>> {
+    let d = 0.05;
+    Ok(match name {
+        "cylinder" => Shape::Ball { radius: 0.5 * d },
+        "square" => Shape::Box {
+            size: SVector::from([d, d]),
+        },
+        "l_shape" => Shape::Polygon {
+            vertices: l_shape(d, 0.4 * d),
+        },
+        other => {
+            return Err(Error::invalid(
+                format!("falling body {other}"),
+                "cylinder, square or l_shape",
+            ));
+        }
+    })
+}
+
+/// A body of density 1500 kg/m³ and size D = 50 mm released at rest with its centre of mass
+/// 0.02 m + D/2 above the water in a tank 0.3 m × 0.25 m with 0.15 m of water (the lecture's
+/// tank; depth, density and release height ours), at `resolution` particles across D; runs to
+/// `end_time` (1 s).
+pub fn falling_body(
+    name: &str,
+    resolution: usize,
+    end_time: f64,
+    log: &mut dyn FnMut(&str),
+) -> Result<Trajectory> {
+    let (w, h, depth, d, rho_b) = (0.3, 0.25, 0.15, 0.05, 1500.0);
+    let dx = d / resolution as f64;
+    let shape = falling_shape(name)?;
+    // Centre of mass above the tank centre; the L's offset centroid keeps its bounding box
+    // centred.
+    let props = shape.mass_properties(rho_b);
+    let bbox_centre = match &shape {
+        Shape::Polygon { vertices } => {
+            let lo = vertices
+                .iter()
+                .fold(Vector2::repeat(f64::INFINITY), |a, v| a.inf(v));
+            let hi = vertices
+                .iter()
+                .fold(Vector2::repeat(f64::NEG_INFINITY), |a, v| a.sup(v));
+            SVector::from([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])])
+        }
+        _ => SVector::zeros(),
+    };
+    let offset = props.centre - bbox_centre;
+    let centre = SVector::from([0.5 * w, depth + 0.02 + 0.5 * d]) + offset;
+    let b = body(&shape, rho_b, dx, centre)?;
+    let start = std::time::Instant::now();
+    let volume = props.mass / rho_b;
+    let mut sim = tank_with_bodies(
+        w,
+        h,
+        depth,
+        dx,
+        vec![b],
+        &[volume],
+        ContactTable::uniform(0.5, 0.3),
+    )?;
+    let mut samples = vec![(0.0, centre[0], centre[1], 0.0)];
+    let mut next_log = 0.0;
+    while sim.fluid.time < end_time {
+        let r = sim.step()?;
+        let b = &sim.bodies.bodies[0];
+        samples.push((sim.fluid.time, b.position[0], b.position[1], b.angle()));
+        if sim.fluid.time >= next_log {
+            log(&format!(
+                "falling {name} D/Δx = {resolution}: t = {:.3} s, y = {:.4} m, θ = {:.3}, dt {:.2e}",
+                sim.fluid.time,
+                b.position[1],
+                b.angle(),
+                r.fluid.dt
+            ));
+            next_log += 0.1;
+        }
+    }
+    Ok(Trajectory {
+        name: name.to_string(),
+        resolution,
+        samples,
+        particles: sim.fluid.particles.len(),
+        steps: sim.fluid.steps,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
