@@ -158,7 +158,8 @@ fn coarse_plate_period_matches_beam_theory() {
 fn coarse_block(test: BlockTest, expected: f64) {
     // 10 particles across = a quarter of the validation's 40: 4 × 3 % = 12 %, with half of that
     // (6 %) the limit for the shear tests, whose error halves with Δx (+6.2 % at 10, +3.1 % at
-    // 20, docs/solids.md) and 3 % for tension, a homogeneous stress that reaches σ_t anywhere.
+    // 20, docs/solids.md) and 3 % for tension: between symmetry platens the stress is
+    // homogeneous, so σ_t is reached everywhere at once at any resolution.
     let cfg = SolidBenchConfig::default();
     let out = run_block(test, &block_material(), 10, &cfg).unwrap();
     let tol = if matches!(test, BlockTest::Compression { .. }) {
@@ -182,6 +183,11 @@ fn coarse_uniaxial_compression_peaks_at_the_mohr_coulomb_strength() {
 #[test]
 fn coarse_uniaxial_tension_peaks_at_the_tension_cutoff() {
     coarse_block(BlockTest::UniaxialTension, block_material().tension_cutoff);
+}
+
+#[test]
+fn coarse_biaxial_tension_peaks_at_the_tension_cutoff() {
+    coarse_block(BlockTest::BiaxialTension, block_material().tension_cutoff);
 }
 
 #[test]
@@ -213,4 +219,110 @@ fn coarse_brazilian_strength_is_the_tension_cutoff_and_cracks_at_the_centre() {
         "first cut-off {} D from the centre",
         out.origin_distance
     );
+}
+
+// ---- symmetry platens --------------------------------------------------------------------
+
+use ryushi::solid::{Platen, PlatenContact};
+
+/// A lattice block between 2D symmetry platens on every face, moving with the affine velocity
+/// v = A X (A diagonal: the platens' normal velocities): with mirror particles every particle
+/// has its interior support, so the uniform stress of the homogeneous motion is a discrete
+/// equilibrium and the motion must stay affine (zero acceleration) to round-off, corners
+/// included (they need the reflections in two or three planes).
+fn symmetry_platens_keep_a_homogeneous_motion<const D: usize>(n: usize) {
+    let dx = 0.1;
+    let x0 = lattice_points::<D>(SVector::repeat(0.5 * dx), dx, [n; D]);
+    let width = n as f64 * dx;
+    let mut body = Solid::new(
+        x0,
+        dx,
+        SolidMaterial::NeoHookean(rock()),
+        SolidOptions {
+            viscosity: 0.1,
+            ..SolidOptions::default()
+        },
+    )
+    .unwrap();
+    let rate =
+        SVector::<f64, D>::from_fn(|k, _| 0.2 * (k as f64 + 1.0) * if k == 0 { -1.0 } else { 1.0 });
+    for k in 0..D {
+        for upper in [false, true] {
+            let mut normal = SVector::<f64, D>::zeros();
+            normal[k] = if upper { -1.0 } else { 1.0 };
+            let mut point = SVector::<f64, D>::zeros();
+            let mut velocity = SVector::<f64, D>::zeros();
+            if upper {
+                point[k] = width;
+                velocity[k] = rate[k] * width;
+            }
+            body.add_platen(Platen {
+                normal,
+                point,
+                velocity,
+                start: 0.0,
+                ramp: 0.0,
+                offset: 0.5 * dx,
+                contact: PlatenContact::Symmetric,
+            })
+            .unwrap();
+        }
+    }
+    assert!(body.mirror_count() > 0);
+    body.set_velocity(|_, x| x.component_mul(&rate));
+    for _ in 0..100 {
+        body.step().unwrap();
+    }
+    let reference = body.reference().position.clone();
+    let worst = (0..body.len())
+        .map(|i| (body.velocity[i] - reference[i].component_mul(&rate)).amax())
+        .fold(0.0, f64::max);
+    let scale = rate.amax() * width;
+    assert!(
+        worst < 1e-10 * scale,
+        "{D}D: velocity departs from the affine field by {worst:e} (scale {scale:e})"
+    );
+    let s = body.cauchy_stress();
+    let spread = s.iter().map(|si| (si - s[0]).amax()).fold(0.0, f64::max);
+    assert!(
+        s[0].amax() > 0.0 && spread < 1e-9 * s[0].amax(),
+        "{D}D: stress spread {spread:e} of {:e}",
+        s[0].amax()
+    );
+}
+
+#[test]
+fn symmetry_platens_make_a_homogeneous_stress_an_exact_equilibrium_2d() {
+    symmetry_platens_keep_a_homogeneous_motion::<2>(10);
+}
+
+#[test]
+fn symmetry_platens_make_a_homogeneous_stress_an_exact_equilibrium_3d() {
+    symmetry_platens_keep_a_homogeneous_motion::<3>(6);
+}
+
+#[test]
+fn a_symmetry_platen_with_particles_behind_it_is_rejected() {
+    let dx = 0.1;
+    let x0 = lattice_points::<2>(SVector::repeat(0.5 * dx), dx, [6, 6]);
+    let mut body = Solid::new(
+        x0,
+        dx,
+        SolidMaterial::NeoHookean(rock()),
+        SolidOptions::default(),
+    )
+    .unwrap();
+    let err = body
+        .add_platen(Platen {
+            normal: SVector::from([0.0, 1.0]),
+            point: SVector::from([0.0, 0.2]),
+            velocity: SVector::zeros(),
+            start: 0.0,
+            ramp: 0.0,
+            offset: 0.5 * dx,
+            contact: PlatenContact::Symmetric,
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("behind a symmetry platen"), "{err}");
 }

@@ -2,7 +2,7 @@
 
 use super::boundary::{Platen, PlatenContact, SurfaceLoad};
 use super::deformation::{embed3, leading_block, material_gradient};
-use super::forces::pair_forces;
+use super::forces::{pair_forces_rows, pair_term};
 use super::material::{MaterialState, SolidMaterial};
 use super::reference::{Reference, SolidGradient};
 use crate::kernel::{Kernel, KernelKind};
@@ -89,6 +89,14 @@ struct PlatenState<const D: usize> {
     reaction: SVector<f64, D>,
 }
 
+/// A mirror particle of the symmetry platens ([`PlatenContact::Symmetric`]): the reflection of
+/// real particle `source` in the planes of `mirrors` (platen indices, applied in order).
+#[derive(Debug, Clone, PartialEq)]
+struct Mirror {
+    source: usize,
+    mirrors: Vec<usize>,
+}
+
 /// One deformable body of total-Lagrangian SPH particles: a single material, reference
 /// neighbours fixed at t = 0, explicit symplectic-Euler time stepping.
 #[derive(Debug, Clone)]
@@ -108,6 +116,8 @@ pub struct Solid<const D: usize> {
     clamped: Vec<bool>,
     platens: Vec<PlatenState<D>>,
     loads: Vec<SurfaceLoad<D>>,
+    /// Mirror particles, numbered after the real ones in the reference.
+    ghosts: Vec<Mirror>,
     time: f64,
     steps: usize,
     dt: f64,
@@ -160,15 +170,21 @@ impl<const D: usize> Solid<D> {
             clamped: vec![false; n],
             platens: Vec::new(),
             loads: Vec::new(),
+            ghosts: Vec::new(),
             time: 0.0,
             steps: 0,
             dt,
         })
     }
 
-    /// Number of particles.
+    /// Number of (real) particles.
     pub fn len(&self) -> usize {
         self.position.len()
+    }
+
+    /// Number of mirror particles of the symmetry platens.
+    pub fn mirror_count(&self) -> usize {
+        self.ghosts.len()
     }
 
     /// Whether the body has no particles (never true: construction requires one).
@@ -176,7 +192,8 @@ impl<const D: usize> Solid<D> {
         self.position.is_empty()
     }
 
-    /// The reference configuration.
+    /// The reference configuration: the [`Self::len`] real particles first, then the mirror
+    /// particles of the symmetry platens ([`PlatenContact::Symmetric`]), if any.
     pub fn reference(&self) -> &Reference<D> {
         &self.reference
     }
@@ -267,7 +284,8 @@ impl<const D: usize> Solid<D> {
 
     /// Holds the particles with `clamp[i]` fixed in place (zero velocity) for ever.
     pub fn clamp(&mut self, clamp: impl Fn(usize, &SVector<f64, D>) -> bool) {
-        for (i, x) in self.reference.position.iter().enumerate() {
+        let n = self.len();
+        for (i, x) in self.reference.position.iter().take(n).enumerate() {
             if clamp(i, x) {
                 self.clamped[i] = true;
                 self.velocity[i] = SVector::zeros();
@@ -282,7 +300,8 @@ impl<const D: usize> Solid<D> {
 
     /// Sets initial velocities v_i = `v(i, X_i)` (clamped particles stay at rest).
     pub fn set_velocity(&mut self, v: impl Fn(usize, &SVector<f64, D>) -> SVector<f64, D>) {
-        for (i, x) in self.reference.position.iter().enumerate() {
+        let n = self.len();
+        for (i, x) in self.reference.position.iter().take(n).enumerate() {
             self.velocity[i] = if self.clamped[i] {
                 SVector::zeros()
             } else {
@@ -292,7 +311,11 @@ impl<const D: usize> Solid<D> {
     }
 
     /// Adds a platen and returns its index; a bonded platen holds the particles whose centres
-    /// are within 1.5 × its offset of the plane now.
+    /// are within 1.5 × its offset of the plane now; a symmetry platen adds the mirror particles
+    /// of the solid in its plane (and in the planes of it and the orthogonal symmetry platens
+    /// added before) and must be added before the first step, with every particle on the side
+    /// its normal points to; two symmetry platens must be orthogonal or parallel, and no particle
+    /// may lie within a kernel support of two parallel ones.
     pub fn add_platen(&mut self, mut platen: Platen<D>) -> Result<usize> {
         let norm = platen.normal.norm();
         if !(norm.is_finite() && norm > 0.0) {
@@ -320,14 +343,197 @@ impl<const D: usize> Solid<D> {
             PlatenContact::Bonded => (0..self.len())
                 .filter(|&i| platen.distance(&self.position[i]) <= 1.5 * platen.offset)
                 .collect(),
-            PlatenContact::Frictionless => Vec::new(),
+            PlatenContact::Frictionless | PlatenContact::Symmetric => Vec::new(),
         };
+        if platen.contact == PlatenContact::Symmetric {
+            self.check_symmetry_platen(&platen)?;
+        }
         self.platens.push(PlatenState {
             platen,
             bonded,
             reaction: SVector::zeros(),
         });
-        Ok(self.platens.len() - 1)
+        let k = self.platens.len() - 1;
+        if self.platens[k].platen.contact == PlatenContact::Symmetric {
+            if let Err(e) = self.add_mirrors(k) {
+                self.platens.pop();
+                return Err(e);
+            }
+        }
+        Ok(k)
+    }
+
+    /// Rejects a symmetry platen added after the first step, with a particle on its far side, or
+    /// oblique to (or, for a thin body, parallel to) an earlier one.
+    fn check_symmetry_platen(&self, platen: &Platen<D>) -> Result<()> {
+        if self.steps > 0 {
+            return Err(Error::invalid(
+                "a symmetry platen added after the first step",
+                "symmetry platens added before the body moves",
+            ));
+        }
+        let n = self.len();
+        let x = &self.reference.position[..n];
+        if let Some(i) = (0..n).find(|&i| platen.distance(&x[i]) <= 0.0) {
+            return Err(Error::invalid(
+                format!(
+                    "solid particle {i} at {:?} on or behind a symmetry platen",
+                    x[i].as_slice()
+                ),
+                "every particle on the side the platen's normal points to",
+            ));
+        }
+        let support = self.reference.kernel.support_radius();
+        for ps in &self.platens {
+            if ps.platen.contact != PlatenContact::Symmetric {
+                continue;
+            }
+            let c = ps.platen.normal.dot(&platen.normal).abs();
+            if c > 1e-9 && c < 1.0 - 1e-9 {
+                return Err(Error::invalid(
+                    "two oblique symmetry platens",
+                    "symmetry platens orthogonal or parallel to each other",
+                ));
+            }
+            let near_both = (0..n)
+                .any(|i| platen.distance(&x[i]) < support && ps.platen.distance(&x[i]) < support);
+            if c >= 1.0 - 1e-9 && near_both {
+                return Err(Error::invalid(
+                    "a body thinner than two kernel supports between parallel symmetry platens",
+                    "at least two kernel supports (4h) between parallel symmetry platens",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The linear part R = Π_k (I − 2 n_k n_kᵀ) of the reflections in the platens `mirrors`,
+    /// applied in order.
+    fn mirror_matrix(&self, mirrors: &[usize]) -> SMatrix<f64, D, D> {
+        mirrors.iter().fold(SMatrix::identity(), |r, &k| {
+            let n = self.platens[k].platen.normal;
+            (SMatrix::<f64, D, D>::identity() - n * n.transpose() * 2.0) * r
+        })
+    }
+
+    /// Adds the mirror particles of symmetry platen `k`: the reflections of the real particles
+    /// within a kernel support of its plane, and, for every set S of orthogonal symmetry
+    /// platens already mirrored, the reflections in S and then k of the particles within a
+    /// support of all those planes; then rebuilds the reference with them.
+    fn add_mirrors(&mut self, k: usize) -> Result<()> {
+        let n = self.len();
+        let support = self.reference.kernel.support_radius();
+        let normal = self.platens[k].platen.normal;
+        let mut sets: Vec<Vec<usize>> = vec![Vec::new()];
+        for g in &self.ghosts {
+            if !sets.contains(&g.mirrors) {
+                sets.push(g.mirrors.clone());
+            }
+        }
+        let mut added = Vec::new();
+        for set in sets {
+            if set
+                .iter()
+                .any(|&m| self.platens[m].platen.normal.dot(&normal).abs() > 1e-9)
+            {
+                continue;
+            }
+            let mut mirrors = set;
+            mirrors.push(k);
+            for i in 0..n {
+                let x = &self.reference.position[i];
+                if mirrors
+                    .iter()
+                    .all(|&m| self.platens[m].platen.distance(x) < support)
+                {
+                    added.push(Mirror {
+                        source: i,
+                        mirrors: mirrors.clone(),
+                    });
+                }
+            }
+        }
+        self.ghosts.extend(added);
+        self.rebuild_reference()
+    }
+
+    /// Rebuilds the reference of the real particles and their mirror particles (reflected
+    /// reference positions, the sources' volumes), then sets each mirror particle's gradient
+    /// weight towards a real particle i to the reflection R g_{s, m(i)} of its source s's weight
+    /// towards the mirror m(i) of i in the same planes: the weights the mirror particle has in
+    /// the body continued across the planes.
+    fn rebuild_reference(&mut self) -> Result<()> {
+        let n = self.len();
+        let mut position = self.reference.position[..n].to_vec();
+        let mut volume = self.reference.volume[..n].to_vec();
+        for g in &self.ghosts {
+            let mut x = position[g.source];
+            for &m in &g.mirrors {
+                let p = &self.platens[m].platen;
+                x -= p.normal * (2.0 * p.distance(&x));
+            }
+            position.push(x);
+            volume.push(volume[g.source]);
+        }
+        let mut reference = Reference::new(
+            position,
+            volume,
+            self.reference.kernel,
+            self.options.gradient,
+        )?;
+        let index: std::collections::HashMap<(usize, &[usize]), usize> = self
+            .ghosts
+            .iter()
+            .enumerate()
+            .map(|(g, m)| ((m.source, m.mirrors.as_slice()), n + g))
+            .collect();
+        let graph = &reference.graph;
+        let mut updates = Vec::new();
+        for (g, m) in self.ghosts.iter().enumerate() {
+            let r = self.mirror_matrix(&m.mirrors);
+            for k in graph.pair_range(n + g) {
+                let i = graph.neighbours()[k] as usize;
+                if i >= n {
+                    continue;
+                }
+                let Some(&mi) = index.get(&(i, m.mirrors.as_slice())) else {
+                    continue;
+                };
+                if let Some(pos) = graph
+                    .neighbours_of(m.source)
+                    .iter()
+                    .position(|&q| q as usize == mi)
+                {
+                    let ks = graph.pair_range(m.source).start + pos;
+                    updates.push((k, r * reference.gradient_weight[ks]));
+                }
+            }
+        }
+        for (k, w) in updates {
+            reference.gradient_weight[k] = w;
+        }
+        self.reference = reference;
+        Ok(())
+    }
+
+    /// Positions and velocities of the real particles followed by those of the mirror
+    /// particles: x' = x − 2((x − p)·n) n and v' = v − 2((v − v_p)·n) n for each plane in turn
+    /// (p, v_p the platen's point and velocity now).
+    fn full_kinematics(&self) -> (Vec<SVector<f64, D>>, Vec<SVector<f64, D>>) {
+        let mut x = self.position.clone();
+        let mut v = self.velocity.clone();
+        for g in &self.ghosts {
+            let (mut xg, mut vg) = (self.position[g.source], self.velocity[g.source]);
+            for &m in &g.mirrors {
+                let p = &self.platens[m].platen;
+                let n = p.normal;
+                xg -= n * (2.0 * (xg - p.point).dot(&n));
+                vg -= n * (2.0 * (vg - p.velocity_at(self.time)).dot(&n));
+            }
+            x.push(xg);
+            v.push(vg);
+        }
+        (x, v)
     }
 
     /// Platen `k` in its current position.
@@ -383,12 +589,21 @@ impl<const D: usize> Solid<D> {
             .sum()
     }
 
-    /// Updates F, the material state and the stress at the current positions and returns
-    /// P_i per particle. Errors when some det F ≤ 0 (an inverted particle).
-    fn stress_update(&mut self) -> Result<Vec<SMatrix<f64, D, D>>> {
-        self.deformation = material_gradient(&self.reference, &self.position);
-        let rate = (self.options.viscosity > 0.0)
-            .then(|| material_gradient(&self.reference, &self.velocity));
+    /// Updates F, the material state and the stress at the positions `x` and velocities `v` (real
+    /// then mirror particles, [`Self::full_kinematics`]) and returns P_i and F_i of every real and
+    /// mirror particle (a mirror's are its source's reflected, R P Rᵀ and R F Rᵀ). Errors when
+    /// some det F ≤ 0 (an inverted particle).
+    #[allow(clippy::type_complexity)]
+    fn stress_update(
+        &mut self,
+        x: &[SVector<f64, D>],
+        v: &[SVector<f64, D>],
+    ) -> Result<(Vec<SMatrix<f64, D, D>>, Vec<SMatrix<f64, D, D>>)> {
+        let n = self.len();
+        let mut full_f = material_gradient(&self.reference, x);
+        full_f.truncate(n);
+        self.deformation = full_f.clone();
+        let rate = (self.options.viscosity > 0.0).then(|| material_gradient(&self.reference, v));
         let material = self.material;
         let visc = self.options.viscosity
             * material.elastic().density
@@ -441,7 +656,12 @@ impl<const D: usize> Solid<D> {
                 }
             }
         }
-        Ok(pl)
+        for g in &self.ghosts {
+            let r = self.mirror_matrix(&g.mirrors);
+            pl.push(r * pl[g.source] * r.transpose());
+            full_f.push(r * full_f[g.source] * r.transpose());
+        }
+        Ok((pl, full_f))
     }
 
     /// One explicit step of length [`Self::dt`]:
@@ -449,16 +669,37 @@ impl<const D: usize> Solid<D> {
     /// v ← v + Δt f/m → constraints (clamps, platens) → x ← x + Δt v.
     pub fn step(&mut self) -> Result<()> {
         let dt = self.dt;
-        let pl = self.stress_update()?;
+        let n = self.len();
+        let (x_full, v_full) = self.full_kinematics();
+        let (pl, f_full) = self.stress_update(&x_full, &v_full)?;
         let young = self.material.elastic().young;
-        let mut force = pair_forces(
-            &self.reference,
-            &self.position,
-            &pl,
-            &self.deformation,
-            self.options.hourglass,
-            young,
-        );
+        let alpha = self.options.hourglass;
+        let mut force = pair_forces_rows(&self.reference, &x_full, &pl, &f_full, alpha, young, n);
+        // Normal force of each symmetry platen's mirror particles on the solid, summed per
+        // mirror particle in parallel and then in mirror order.
+        let mut mirror_reaction = vec![SVector::<f64, D>::zeros(); self.platens.len()];
+        if !self.ghosts.is_empty() {
+            let reference = &self.reference;
+            let graph = &reference.graph;
+            let per_mirror: Vec<SVector<f64, D>> = (0..self.ghosts.len())
+                .into_par_iter()
+                .map(|g| {
+                    let j = n + g;
+                    graph
+                        .pair_range(j)
+                        .filter(|&k| (graph.neighbours()[k] as usize) < n)
+                        .fold(SVector::zeros(), |acc, k| {
+                            acc - pair_term(reference, &x_full, &pl, &f_full, alpha, young, j, k)
+                        })
+                })
+                .collect();
+            for (g, f) in self.ghosts.iter().zip(&per_mirror) {
+                for &k in &g.mirrors {
+                    let nk = self.platens[k].platen.normal;
+                    mirror_reaction[k] += nk * f.dot(&nk);
+                }
+            }
+        }
         for load in &self.loads {
             let p = load.pressure_at(self.time);
             for ((&i, n), a) in load.particles.iter().zip(&load.normal).zip(&load.area) {
@@ -486,7 +727,7 @@ impl<const D: usize> Solid<D> {
                 }
             });
         let t_mid = self.time + 0.5 * dt;
-        for ps in &mut self.platens {
+        for (k, ps) in self.platens.iter_mut().enumerate() {
             let vp = ps.platen.velocity_at(t_mid);
             let next_point = ps.platen.point + vp * dt;
             let n = ps.platen.normal;
@@ -502,6 +743,7 @@ impl<const D: usize> Solid<D> {
                         reaction += n * (self.mass[i] * dv / dt);
                     }
                 }
+                PlatenContact::Symmetric => reaction = mirror_reaction[k],
                 PlatenContact::Frictionless => {
                     for i in 0..self.position.len() {
                         if self.clamped[i] {

@@ -26,6 +26,17 @@ pub enum PlatenContact {
     /// platen's normal velocity for ever (a glued specimen end that can still slide sideways), so
     /// the platen can also pull.
     Bonded,
+    /// Frictionless bilateral contact as a plane of symmetry: the solid is continued across the
+    /// plane by mirror particles (the reflections of the particles within one kernel support of
+    /// it, and of their reflections in other, orthogonal symmetry platens), whose deformation
+    /// gradient and stress are the reflections of their sources' (F' = R F Rᵀ, P' = R P Rᵀ,
+    /// R = I − 2nnᵀ) and whose gradient weights towards the solid are the reflections of the
+    /// solid's weights towards them. Every particle near the plane then has the support it has
+    /// inside the body, so a homogeneous stress is a discrete equilibrium up to the plane (a
+    /// one-sided support at a bonded row is not: it leaves a boundary layer whose corners
+    /// concentrate stress; docs/solids.md). The reaction is the force of the mirror particles on
+    /// the solid. Must be added before the first step, with the body on the normal's side.
+    Symmetric,
 }
 
 /// A rigid plane that moves with velocity `velocity · s((t − start)/ramp)` ([`smooth_ramp`]).

@@ -6,6 +6,43 @@ use super::Reference;
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 
+/// The force particle i receives from its reference neighbour j = pair `k` of row i:
+///
+/// t_ij = V⁰_i P_i g_ij − V⁰_j P_j g_ji
+///        − ½ α_HG E V⁰_i V⁰_j W⁰_ij (δ_ij + δ_ji) / |X_ij|² · x_ij / |x_ij|
+///
+/// (see [`pair_forces`]); antisymmetric, t_ji = −t_ij.
+#[allow(clippy::too_many_arguments)]
+pub fn pair_term<const D: usize>(
+    reference: &Reference<D>,
+    position: &[SVector<f64, D>],
+    p: &[SMatrix<f64, D, D>],
+    f: &[SMatrix<f64, D, D>],
+    alpha: f64,
+    young: f64,
+    i: usize,
+    k: usize,
+) -> SVector<f64, D> {
+    let g = &reference.graph;
+    let v = &reference.volume;
+    let j = g.neighbours()[k] as usize;
+    let gw = &reference.gradient_weight;
+    let mut t = p[i] * (gw[k] * v[i]) - p[j] * (gw[reference.reverse[k]] * v[j]);
+    if alpha > 0.0 {
+        let big_x = g.displacements()[k];
+        let x = position[j] - position[i];
+        let r = x.norm();
+        if r > 0.0 {
+            let unit = x / r;
+            let delta_ij = (f[i] * big_x - x).dot(&unit);
+            let delta_ji = (f[j] * big_x - x).dot(&unit);
+            let w = reference.kernel_value[k] * (v[i] * v[j]) / big_x.norm_squared();
+            t -= unit * (w * (delta_ij + delta_ji) * (0.5 * alpha * young));
+        }
+    }
+    t
+}
+
 /// Internal plus hourglass force on every particle, summed over its reference neighbours:
 ///
 /// f_i = Σ_j (V⁰_i P_i g_ij − V⁰_j P_j g_ji)
@@ -31,31 +68,27 @@ pub fn pair_forces<const D: usize>(
     alpha: f64,
     young: f64,
 ) -> Vec<SVector<f64, D>> {
+    pair_forces_rows(reference, position, p, f, alpha, young, reference.len())
+}
+
+/// [`pair_forces`] on the first `rows` particles only (a body's real particles, without the
+/// mirror particles of its symmetry platens, whose forces are never used).
+pub fn pair_forces_rows<const D: usize>(
+    reference: &Reference<D>,
+    position: &[SVector<f64, D>],
+    p: &[SMatrix<f64, D, D>],
+    f: &[SMatrix<f64, D, D>],
+    alpha: f64,
+    young: f64,
+    rows: usize,
+) -> Vec<SVector<f64, D>> {
     let g = &reference.graph;
-    let v = &reference.volume;
-    (0..g.len())
+    (0..rows.min(g.len()))
         .into_par_iter()
         .map(|i| {
-            let mut stress_sum = SVector::<f64, D>::zeros();
-            let mut hourglass_sum = SVector::<f64, D>::zeros();
-            for k in g.pair_range(i) {
-                let j = g.neighbours()[k] as usize;
-                let gw = &reference.gradient_weight;
-                stress_sum += p[i] * (gw[k] * v[i]) - p[j] * (gw[reference.reverse[k]] * v[j]);
-                if alpha > 0.0 {
-                    let big_x = g.displacements()[k];
-                    let x = position[j] - position[i];
-                    let r = x.norm();
-                    if r > 0.0 {
-                        let unit = x / r;
-                        let delta_ij = (f[i] * big_x - x).dot(&unit);
-                        let delta_ji = (f[j] * big_x - x).dot(&unit);
-                        let w = reference.kernel_value[k] * v[j] / big_x.norm_squared();
-                        hourglass_sum += unit * (w * (delta_ij + delta_ji));
-                    }
-                }
-            }
-            stress_sum - hourglass_sum * (0.5 * alpha * young * v[i])
+            g.pair_range(i).fold(SVector::<f64, D>::zeros(), |acc, k| {
+                acc + pair_term(reference, position, p, f, alpha, young, i, k)
+            })
         })
         .collect()
 }

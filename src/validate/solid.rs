@@ -347,7 +347,7 @@ pub fn run_block(
     let speed = target_strain * h / (load_time * (1.0 - 0.25 * 0.5));
     let sign = if tension { 1.0 } else { -1.0 };
     let contact = if tension {
-        PlatenContact::Bonded
+        PlatenContact::Symmetric
     } else {
         PlatenContact::Frictionless
     };
