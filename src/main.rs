@@ -148,6 +148,9 @@ struct SolidArgs {
     /// Particles across the Brazilian disc diameter.
     #[arg(long, default_value_t = 60)]
     disc_particles: usize,
+    /// Particles across the width of the 3D J2 tension block.
+    #[arg(long, default_value_t = 12)]
+    j2_particles: usize,
     /// Do not draw the PNG plots.
     #[arg(long)]
     no_plot: bool,
@@ -438,6 +441,7 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
         plate_layers: args.plate_layers,
         block_particles: args.block_particles,
         disc_particles: args.disc_particles,
+        j2_particles: args.j2_particles,
         ..SolidBenchConfig::default()
     };
     let report = run_solid(&cfg, &mut |line| eprintln!("{line}")).context("validate solid")?;

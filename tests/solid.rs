@@ -326,3 +326,28 @@ fn a_symmetry_platen_with_particles_behind_it_is_rejected() {
         .to_string();
     assert!(err.contains("behind a symmetry platen"), "{err}");
 }
+
+// ---- J2 (von Mises) in 3D -----------------------------------------------------------------
+
+#[test]
+fn coarse_j2_tension_3d_is_elastic_then_yields_at_the_yield_stress() {
+    use ryushi::validate::solid::{j2_material, run_j2_tension_3d};
+    let m = j2_material();
+    let out = run_j2_tension_3d(&m, 5, &SolidBenchConfig::default()).unwrap();
+    // A homogeneous stress between symmetry platens: the closed forms of one material point,
+    // up to the quasi-static loading's dynamic and viscous stresses (1 %).
+    let e = relative(out.elastic_stress, out.elastic_expected);
+    assert!(
+        e < 0.01,
+        "elastic: {} vs E ln λ / J = {}",
+        out.elastic_stress,
+        out.elastic_expected
+    );
+    let e = relative(out.plateau, m.yield_stress);
+    assert!(
+        e < 0.01,
+        "plateau {} vs σ_y {}",
+        out.plateau,
+        m.yield_stress
+    );
+}

@@ -51,6 +51,75 @@ pub struct Case {
     pub regions: Vec<RegionSpec>,
     /// Probes, in file order.
     pub probes: Vec<ProbeSpec>,
+    /// Solid regions, in file order (a solid case has no fluid or wall regions).
+    pub solids: Vec<SolidRegionSpec>,
+    /// Platens, in file order.
+    pub platens: Vec<PlatenSpec>,
+    /// TLSPH numerics (defaults when the case has no `[solid]`).
+    pub solid_numerics: SolidNumerics,
+}
+
+/// A `solid` region, validated: one TLSPH body.
+#[derive(Debug, Clone)]
+pub struct SolidRegionSpec {
+    /// Its name.
+    pub name: String,
+    /// Its key in the file, e.g. `regions[0]`.
+    pub key: String,
+    /// Its material.
+    pub material: crate::solid::SolidMaterial,
+    /// The space it fills.
+    pub shape: ShapeSpec,
+    /// Where its particles are clamped, if anywhere.
+    pub clamp: Option<ShapeSpec>,
+    /// Initial velocity (m/s).
+    pub velocity: Vec<f64>,
+}
+
+/// A platen, validated.
+#[derive(Debug, Clone)]
+pub struct PlatenSpec {
+    /// Column prefix in `series.csv`.
+    pub name: String,
+    /// A point of the plane at t = 0 (m).
+    pub point: Vec<f64>,
+    /// Unit normal into the solid.
+    pub normal: Vec<f64>,
+    /// Full velocity (m/s).
+    pub velocity: Vec<f64>,
+    /// How it acts on the solid.
+    pub contact: crate::solid::PlatenContact,
+    /// Start time (s).
+    pub start: f64,
+    /// Ramp duration (s).
+    pub ramp: f64,
+    /// Contact distance (m).
+    pub offset: f64,
+}
+
+/// `[solid]`, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolidNumerics {
+    /// Hourglass coefficient α_HG.
+    pub hourglass: f64,
+    /// Kelvin–Voigt damping ζ.
+    pub damping: f64,
+    /// Reference gradient of F.
+    pub gradient: crate::solid::SolidGradient,
+    /// Time step over h/c_p.
+    pub cfl: f64,
+}
+
+impl Default for SolidNumerics {
+    fn default() -> Self {
+        let o = crate::solid::SolidOptions::<2>::default();
+        SolidNumerics {
+            hourglass: o.hourglass,
+            damping: o.viscosity,
+            gradient: o.gradient,
+            cfl: o.cfl,
+        }
+    }
 }
 
 /// `[solver]`, validated.

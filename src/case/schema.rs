@@ -26,6 +26,47 @@ pub struct CaseFile {
     /// `[[probes]]`: points where a quantity is written to `series.csv` every step.
     #[serde(default)]
     pub probes: Vec<Probe>,
+    /// `[solid]`: numerics of the total-Lagrangian SPH solids (solid cases only).
+    pub solid: Option<SolidNumerics>,
+    /// `[[platens]]`: rigid planes that load the solids (solid cases only).
+    #[serde(default)]
+    pub platens: Vec<PlatenTable>,
+}
+
+/// `[solid]`: numerics of the TLSPH solids ([`crate::solid::SolidOptions`]).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidNumerics {
+    /// Hourglass coefficient α_HG ≥ 0 (default 1).
+    pub hourglass: Option<f64>,
+    /// Kelvin–Voigt damping ζ ≥ 0 (default 0).
+    pub damping: Option<f64>,
+    /// Reference gradient of F: `corrected` or `2nd` (default `2nd`).
+    pub gradient: Option<String>,
+    /// Time step over h/c_p, in (0, 1] (default 0.15).
+    pub cfl: Option<f64>,
+}
+
+/// `[[platens]]`: a rigid plane moving with a prescribed velocity ([`crate::solid::Platen`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatenTable {
+    /// Column prefix of its reaction in `series.csv`, unique.
+    pub name: String,
+    /// A point of the plane at t = 0 (m).
+    pub point: Vec<f64>,
+    /// Normal of the plane, pointing into the solid (normalised).
+    pub normal: Vec<f64>,
+    /// Velocity (m/s) (default zero).
+    pub velocity: Option<Vec<f64>>,
+    /// `frictionless` (contact), `bonded` or `symmetric` (default `frictionless`).
+    pub contact: Option<String>,
+    /// Time the platen starts to move (s) (default 0).
+    pub start: Option<f64>,
+    /// Duration of the smooth velocity ramp (s) (default 0).
+    pub ramp: Option<f64>,
+    /// Contact distance of a particle centre from the plane (m) (default Δx/2).
+    pub offset: Option<f64>,
 }
 
 /// `[simulation]`.
@@ -117,8 +158,30 @@ pub struct Material {
     pub density: Option<f64>,
     /// Kinematic viscosity ν (m²/s), ≥ 0 (default 1e-6).
     pub viscosity: Option<f64>,
-    /// Viscosity model: `newtonian` (default).
+    /// Model: `newtonian` (a fluid, the default) or a solid: `neo_hookean`, `mohr_coulomb`, `j2`.
     pub model: Option<String>,
+    /// Solids: Young's modulus E (Pa), > 0.
+    pub young: Option<f64>,
+    /// Solids: Poisson's ratio ν, in (−1, 0.5).
+    pub poisson: Option<f64>,
+    /// `mohr_coulomb`: cohesion c (Pa), ≥ 0.
+    pub cohesion: Option<f64>,
+    /// `mohr_coulomb`: friction angle φ (degrees), in [0, 90).
+    pub friction_angle: Option<f64>,
+    /// `mohr_coulomb`: dilatancy angle ψ (degrees), in [0, φ] (default φ).
+    pub dilatancy_angle: Option<f64>,
+    /// `mohr_coulomb`: tension cut-off σ_t (Pa), ≥ 0 (default: none).
+    pub tension_cutoff: Option<f64>,
+    /// `mohr_coulomb`: whether a particle at the cut-off loses its tensile strength (default
+    /// false).
+    pub brittle: Option<bool>,
+    /// `mohr_coulomb`: Drucker–Prager fit, `plane_strain` or `compression_cone` (default
+    /// `plane_strain` in 2D, `compression_cone` in 3D).
+    pub matching: Option<String>,
+    /// `j2`: yield stress σ_y (Pa), > 0.
+    pub yield_stress: Option<f64>,
+    /// `j2`: linear hardening modulus H (Pa), ≥ 0 (default 0).
+    pub hardening: Option<f64>,
 }
 
 /// `[[regions]]`.
@@ -127,14 +190,16 @@ pub struct Material {
 pub struct Region {
     /// Name used in messages and `check` (default `region N`).
     pub name: Option<String>,
-    /// `fluid` or `wall` (`rigid`, `solid`, `inflow`, `outflow` are reserved).
+    /// `fluid`, `wall` or `solid` (`rigid`, `inflow`, `outflow` are reserved).
     pub kind: String,
     /// Material name (default: the only material, or built-in water).
     pub material: Option<String>,
     /// The space the region fills.
     pub shape: Shape,
-    /// Initial velocity of fluid, prescribed velocity of a wall (m/s) (default zero).
+    /// Initial velocity of fluid or solid, prescribed velocity of a wall (m/s) (default zero).
     pub velocity: Option<Vec<f64>>,
+    /// `solid`: the particles of the region inside this shape are clamped (held fixed).
+    pub clamp: Option<Shape>,
 }
 
 /// A shape: which keys apply depends on `type` (see `docs/case-format.md`).

@@ -30,7 +30,10 @@ impl std::fmt::Display for Problem {
 }
 
 /// Region kinds reserved for later solvers.
-const RESERVED_KINDS: [&str; 4] = ["rigid", "solid", "inflow", "outflow"];
+const RESERVED_KINDS: [&str; 3] = ["rigid", "inflow", "outflow"];
+
+/// Material models of solids (`materials.NAME.model`).
+const SOLID_MODELS: [&str; 3] = ["neo_hookean", "mohr_coulomb", "j2"];
 
 /// Collects problems while reading values.
 struct Checker {
@@ -370,8 +373,25 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
 
     // [materials]
     let mut materials = std::collections::BTreeMap::new();
+    let mut solid_materials = std::collections::BTreeMap::new();
     for (mname, m) in &raw.materials {
         let key = format!("materials.{mname}");
+        if let Some(model) = m.model.as_deref().filter(|m| SOLID_MODELS.contains(m)) {
+            if let Some(sm) = solid_material(&mut c, m, model, &key, dim) {
+                solid_materials.insert(mname.clone(), sm);
+            }
+            continue;
+        }
+        let solid_keys = solid_keys_given(m);
+        if let Some(k) = solid_keys.first() {
+            c.push(
+                format!("{key}.{k}"),
+                format!(
+                    "is a key of solid materials: expected model = one of {} with it (this material is newtonian)",
+                    SOLID_MODELS.join(", ")
+                ),
+            );
+        }
         let density = m.density.unwrap_or(1000.0);
         let density = c.number(
             &format!("{key}.density"),
@@ -391,7 +411,8 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             other => c.push(
                 format!("{key}.model"),
                 format!(
-                    "`{other}` is not supported yet: expected newtonian (non-Newtonian models come later)"
+                    "`{other}` is not supported yet: expected newtonian (non-Newtonian models come later) or a solid model ({})",
+                    SOLID_MODELS.join(", ")
                 ),
             ),
         }
@@ -409,7 +430,9 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
 
     // [[regions]]
     let mut regions = Vec::new();
+    let mut solids = Vec::new();
     let mut fluid: Option<(String, FluidMaterial)> = None;
+    let solid_case = raw.regions.iter().any(|r| r.kind == "solid");
     if raw.regions.is_empty() {
         c.push(
             "regions",
@@ -419,13 +442,35 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
     for (i, r) in raw.regions.iter().enumerate() {
         let key = format!("regions[{i}]");
         let rname = r.name.clone().unwrap_or_else(|| format!("region {i}"));
+        if r.kind == "solid" {
+            if let Some(sr) = solid_region(&mut c, r, &key, rname, &solid_materials, dim) {
+                solids.push(sr);
+            }
+            continue;
+        }
+        if solid_case && (r.kind == "fluid" || r.kind == "wall") {
+            c.push(
+                format!("{key}.kind"),
+                format!(
+                    "`{}` in a case with solid regions is not supported yet: expected only solid regions (fluid–solid coupling comes later; load solids with [[platens]])",
+                    r.kind
+                ),
+            );
+            continue;
+        }
+        if r.clamp.is_some() {
+            c.push(
+                format!("{key}.clamp"),
+                "is a key of solid regions: expected kind = \"solid\" with it",
+            );
+        }
         let kind = match r.kind.as_str() {
             "fluid" => Some(RegionKind::Fluid),
             "wall" => Some(RegionKind::Wall),
             k if RESERVED_KINDS.contains(&k) => {
                 c.push(
                     format!("{key}.kind"),
-                    format!("`{k}` regions are not supported yet: expected fluid or wall"),
+                    format!("`{k}` regions are not supported yet: expected fluid, wall or solid"),
                 );
                 None
             }
@@ -436,7 +481,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
                     .unwrap_or_default();
                 c.push(
                     format!("{key}.kind"),
-                    format!("`{k}` is not allowed: {hint}expected fluid or wall"),
+                    format!("`{k}` is not allowed: {hint}expected fluid, wall or solid"),
                 );
                 None
             }
@@ -497,9 +542,29 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             });
         }
     }
-    if !raw.regions.is_empty() && !raw.regions.iter().any(|r| r.kind == "fluid") {
+    if !raw.regions.is_empty() && !solid_case && !raw.regions.iter().any(|r| r.kind == "fluid") {
         c.push("regions", "no region of kind fluid: expected at least one");
     }
+    if solid_case && !raw.probes.is_empty() {
+        c.push(
+            "probes[0]",
+            "probes sample a fluid: not supported in a case with solid regions yet (platen reactions are in series.csv)",
+        );
+    }
+    if !solid_case && !raw.platens.is_empty() {
+        c.push(
+            "platens[0]",
+            "platens load solids: expected a region of kind solid",
+        );
+    }
+    if !solid_case && raw.solid.is_some() {
+        c.push(
+            "solid",
+            "holds the numerics of solids: expected a region of kind solid",
+        );
+    }
+    let platens = platen_specs(&mut c, &raw.platens, dim, spacing);
+    let solid_numerics = solid_numerics(&mut c, raw.solid.as_ref());
 
     // [[probes]]
     let mut probes = Vec::new();
@@ -572,7 +637,368 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         }),
         regions,
         probes,
+        solids,
+        platens,
+        solid_numerics,
     })
+}
+
+/// The solid-material keys given in `m`.
+fn solid_keys_given(m: &super::schema::Material) -> Vec<&'static str> {
+    [
+        ("young", m.young.is_some()),
+        ("poisson", m.poisson.is_some()),
+        ("cohesion", m.cohesion.is_some()),
+        ("friction_angle", m.friction_angle.is_some()),
+        ("dilatancy_angle", m.dilatancy_angle.is_some()),
+        ("tension_cutoff", m.tension_cutoff.is_some()),
+        ("brittle", m.brittle.is_some()),
+        ("matching", m.matching.is_some()),
+        ("yield_stress", m.yield_stress.is_some()),
+        ("hardening", m.hardening.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(k, given)| given.then_some(k))
+    .collect()
+}
+
+/// Checks a solid material (`model` one of [`SOLID_MODELS`]): its required keys present, no key
+/// of another model, every value in range (through [`crate::solid::SolidMaterial::validate`]).
+fn solid_material(
+    c: &mut Checker,
+    m: &super::schema::Material,
+    model: &str,
+    key: &str,
+    dim: usize,
+) -> Option<crate::solid::SolidMaterial> {
+    use crate::solid::{DpMatching, Elastic, J2, MohrCoulomb, SolidMaterial};
+    let (required, optional): (&[&str], &[&str]) = match model {
+        "neo_hookean" => (&["young", "poisson"], &[]),
+        "mohr_coulomb" => (
+            &["young", "poisson", "cohesion", "friction_angle"],
+            &["dilatancy_angle", "tension_cutoff", "brittle", "matching"],
+        ),
+        _ => (&["young", "poisson", "yield_stress"], &["hardening"]),
+    };
+    let mut ok = true;
+    if m.viscosity.is_some() {
+        c.push(
+            format!("{key}.viscosity"),
+            format!("is a key of fluid materials: a `{model}` solid has none"),
+        );
+        ok = false;
+    }
+    let given = solid_keys_given(m);
+    for k in &given {
+        if !required.contains(k) && !optional.contains(k) {
+            c.push(
+                format!("{key}.{k}"),
+                format!(
+                    "is not a key of a `{model}` material: expected {}",
+                    required
+                        .iter()
+                        .chain(optional)
+                        .map(|k| format!("`{k}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+            ok = false;
+        }
+    }
+    for k in required {
+        if !given.contains(k) {
+            c.push(
+                format!("{key}.{k}"),
+                format!("missing: a `{model}` material needs it"),
+            );
+            ok = false;
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let density = m.density.unwrap_or(1000.0);
+    let elastic = Elastic {
+        density,
+        young: m.young?,
+        poisson: m.poisson?,
+    };
+    let material = match model {
+        "neo_hookean" => SolidMaterial::NeoHookean(elastic),
+        "mohr_coulomb" => {
+            let phi = m.friction_angle?;
+            let matching = match m.matching.as_deref() {
+                None if dim == 2 => DpMatching::PlaneStrain,
+                None => DpMatching::CompressionCone,
+                Some("plane_strain") => DpMatching::PlaneStrain,
+                Some("compression_cone") => DpMatching::CompressionCone,
+                Some(other) => {
+                    let hint = closest(other, &["plane_strain", "compression_cone"])
+                        .map(|t| format!("did you mean `{t}`? "))
+                        .unwrap_or_default();
+                    c.push(
+                        format!("{key}.matching"),
+                        format!(
+                            "`{other}` is not allowed: {hint}expected plane_strain or compression_cone"
+                        ),
+                    );
+                    return None;
+                }
+            };
+            SolidMaterial::MohrCoulomb(MohrCoulomb {
+                elastic,
+                cohesion: m.cohesion?,
+                friction_angle: phi.to_radians(),
+                dilatancy_angle: m.dilatancy_angle.unwrap_or(phi).to_radians(),
+                tension_cutoff: m.tension_cutoff.unwrap_or(f64::INFINITY),
+                brittle: m.brittle.unwrap_or(false),
+                matching,
+            })
+        }
+        _ => SolidMaterial::J2(J2 {
+            elastic,
+            yield_stress: m.yield_stress?,
+            hardening: m.hardening.unwrap_or(0.0),
+        }),
+    };
+    let finite = [
+        m.density,
+        m.young,
+        m.poisson,
+        m.cohesion,
+        m.friction_angle,
+        m.dilatancy_angle,
+        m.tension_cutoff,
+        m.yield_stress,
+        m.hardening,
+    ]
+    .into_iter()
+    .flatten()
+    .all(f64::is_finite);
+    if !finite {
+        c.push(
+            key.to_string(),
+            "a non-finite value is not allowed: expected finite numbers (omit tension_cutoff for none)",
+        );
+        return None;
+    }
+    if let Err(e) = material.validate() {
+        c.push(key.to_string(), format!("`{model}` material: {e}"));
+        return None;
+    }
+    Some(material)
+}
+
+/// Checks a `solid` region: a solid material (named, or the case's only one), its shape, the
+/// optional clamp shape and the initial velocity.
+fn solid_region(
+    c: &mut Checker,
+    r: &super::schema::Region,
+    key: &str,
+    name: String,
+    materials: &std::collections::BTreeMap<String, crate::solid::SolidMaterial>,
+    dim: usize,
+) -> Option<super::model::SolidRegionSpec> {
+    let material = match &r.material {
+        Some(m) => match materials.get(m) {
+            Some(v) => Some(*v),
+            None => {
+                let names: Vec<&String> = materials.keys().collect();
+                let hint = closest(m, &names)
+                    .map(|s| format!("did you mean `{s}`? "))
+                    .unwrap_or_default();
+                c.push(
+                    format!("{key}.material"),
+                    format!(
+                        "`{m}` is not a solid material of this case: {hint}expected a material with model = one of {}{}",
+                        SOLID_MODELS.join(", "),
+                        if materials.is_empty() {
+                            String::new()
+                        } else {
+                            format!(
+                                " (this case has {})",
+                                materials.keys().cloned().collect::<Vec<_>>().join(", ")
+                            )
+                        }
+                    ),
+                );
+                None
+            }
+        },
+        None if materials.len() == 1 => materials.values().next().copied(),
+        None => {
+            c.push(
+                format!("{key}.material"),
+                format!(
+                    "missing: a solid region needs a material with model = one of {} ({} in this case)",
+                    SOLID_MODELS.join(", "),
+                    materials.len()
+                ),
+            );
+            None
+        }
+    };
+    let shape = shape_spec(c, &r.shape, &format!("{key}.shape"), dim);
+    let clamp = match &r.clamp {
+        Some(s) => Some(shape_spec(c, s, &format!("{key}.clamp"), dim)?),
+        None => None,
+    };
+    let velocity = match &r.velocity {
+        Some(v) => c.vector(&format!("{key}.velocity"), v, dim, "m/s"),
+        None => vec![0.0; dim],
+    };
+    Some(super::model::SolidRegionSpec {
+        name,
+        key: key.to_string(),
+        material: material?,
+        shape: shape?,
+        clamp,
+        velocity,
+    })
+}
+
+/// Checks the `[[platens]]`: unique CSV-safe names, vectors of the case's dimension, a
+/// non-zero normal (normalised), a known contact, start, ramp and offset ≥ 0.
+fn platen_specs(
+    c: &mut Checker,
+    raw: &[super::schema::PlatenTable],
+    dim: usize,
+    spacing: f64,
+) -> Vec<super::model::PlatenSpec> {
+    use crate::solid::PlatenContact;
+    const CONTACTS: [PlatenContact; 3] = [
+        PlatenContact::Frictionless,
+        PlatenContact::Bonded,
+        PlatenContact::Symmetric,
+    ];
+    let mut out = Vec::new();
+    for (i, p) in raw.iter().enumerate() {
+        let key = format!("platens[{i}]");
+        if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
+            c.push(
+                format!("{key}.name"),
+                "expected a non-empty name without commas or quotes (it heads series.csv columns)",
+            );
+        }
+        if raw[..i].iter().any(|o| o.name == p.name) {
+            c.push(
+                format!("{key}.name"),
+                format!(
+                    "`{}` names an earlier platen: expected unique names",
+                    p.name
+                ),
+            );
+        }
+        let point = c.vector(&format!("{key}.point"), &p.point, dim, "m");
+        let mut normal = c.vector(&format!("{key}.normal"), &p.normal, dim, "a direction");
+        let len = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if len.is_finite() && len > 0.0 {
+            normal.iter_mut().for_each(|v| *v /= len);
+        } else {
+            c.push(
+                format!("{key}.normal"),
+                "is zero: expected a non-zero direction into the solid",
+            );
+        }
+        let velocity = match &p.velocity {
+            Some(v) => c.vector(&format!("{key}.velocity"), v, dim, "m/s"),
+            None => vec![0.0; dim],
+        };
+        let contact = c
+            .name(
+                &format!("{key}.contact"),
+                p.contact.as_deref().unwrap_or("frictionless"),
+                &CONTACTS,
+                |k| match k {
+                    PlatenContact::Frictionless => "frictionless",
+                    PlatenContact::Bonded => "bonded",
+                    PlatenContact::Symmetric => "symmetric",
+                },
+            )
+            .unwrap_or(PlatenContact::Frictionless);
+        let start = p.start.unwrap_or(0.0);
+        let start = c.number(
+            &format!("{key}.start"),
+            start,
+            start >= 0.0,
+            "a time ≥ 0 (s)",
+        );
+        let ramp = p.ramp.unwrap_or(0.0);
+        let ramp = c.number(
+            &format!("{key}.ramp"),
+            ramp,
+            ramp >= 0.0,
+            "a duration ≥ 0 (s)",
+        );
+        let offset = p.offset.unwrap_or(0.5 * spacing);
+        let offset = c.number(
+            &format!("{key}.offset"),
+            offset,
+            offset >= 0.0,
+            "a distance ≥ 0 (m)",
+        );
+        out.push(super::model::PlatenSpec {
+            name: p.name.clone(),
+            point,
+            normal,
+            velocity,
+            contact,
+            start,
+            ramp,
+            offset,
+        });
+    }
+    out
+}
+
+/// Checks `[solid]` (defaults of [`crate::solid::SolidOptions`] where absent).
+fn solid_numerics(
+    c: &mut Checker,
+    raw: Option<&super::schema::SolidNumerics>,
+) -> super::model::SolidNumerics {
+    use crate::solid::SolidGradient;
+    let d = super::model::SolidNumerics::default();
+    let Some(s) = raw else { return d };
+    let hourglass = s.hourglass.unwrap_or(d.hourglass);
+    let hourglass = c.number(
+        "solid.hourglass",
+        hourglass,
+        hourglass >= 0.0,
+        "a coefficient ≥ 0",
+    );
+    let damping = s.damping.unwrap_or(d.damping);
+    let damping = c.number(
+        "solid.damping",
+        damping,
+        damping >= 0.0,
+        "a coefficient ≥ 0",
+    );
+    let cfl = s.cfl.unwrap_or(d.cfl);
+    let cfl = c.number(
+        "solid.cfl",
+        cfl,
+        cfl > 0.0 && cfl <= 1.0,
+        "a number in (0, 1]",
+    );
+    const GRADIENTS: [SolidGradient; 2] = [SolidGradient::Corrected, SolidGradient::SecondOrder];
+    let gradient = c
+        .name(
+            "solid.gradient",
+            s.gradient.as_deref().unwrap_or("2nd"),
+            &GRADIENTS,
+            |g| match g {
+                SolidGradient::Corrected => "corrected",
+                SolidGradient::SecondOrder => "2nd",
+            },
+        )
+        .unwrap_or(d.gradient);
+    super::model::SolidNumerics {
+        hourglass,
+        damping,
+        gradient,
+        cfl,
+    }
 }
 
 /// Checks one shape: the keys of its type present, the others absent, vectors of the case's
@@ -796,7 +1222,7 @@ mod tests {
     fn every_problem_is_reported_with_its_key_not_only_the_first() {
         let p = problems(
             "[simulation]\ndimension = 2\nspacing = -1.0\nend_time = 1.0\ncfl = 2.0\n\
-             [[regions]]\nkind = \"solid\"\nshape = { type = \"circle\", center = [0.0, 0.0, 0.0], radius = 1.0 }\n",
+             [[regions]]\nkind = \"rigid\"\nshape = { type = \"circle\", center = [0.0, 0.0, 0.0], radius = 1.0 }\n",
         );
         let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
         for k in [

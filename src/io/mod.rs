@@ -6,4 +6,5 @@ pub mod checkpoint;
 pub mod plot;
 pub mod render;
 pub mod series;
+pub mod solid_vtk;
 pub mod vtk;

@@ -16,7 +16,7 @@ pub const POINT_ARRAYS: [&str; 6] = ["velocity", "pressure", "density", "mass", 
 
 /// Appends one `DataArray` element: base64 of an 8-byte little-endian byte count followed by
 /// the little-endian values.
-fn data_array(out: &mut String, vtk_type: &str, name: &str, comps: usize, bytes: &[u8]) {
+pub(crate) fn data_array(out: &mut String, vtk_type: &str, name: &str, comps: usize, bytes: &[u8]) {
     let _ = write!(
         out,
         "        <DataArray type=\"{vtk_type}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"binary\">"
@@ -28,12 +28,12 @@ fn data_array(out: &mut String, vtk_type: &str, name: &str, comps: usize, bytes:
     out.push_str("</DataArray>\n");
 }
 
-fn f64_bytes(v: impl Iterator<Item = f64>) -> Vec<u8> {
+pub(crate) fn f64_bytes(v: impl Iterator<Item = f64>) -> Vec<u8> {
     v.flat_map(f64::to_le_bytes).collect()
 }
 
 /// Three components per point (2D vectors get z = 0, as VTK wants 3).
-fn vec3_bytes<const D: usize>(v: &[nalgebra::SVector<f64, D>]) -> Vec<u8> {
+pub(crate) fn vec3_bytes<const D: usize>(v: &[nalgebra::SVector<f64, D>]) -> Vec<u8> {
     f64_bytes(
         v.iter()
             .flat_map(|x| (0..3).map(move |k| if k < D { x[k] } else { 0.0 })),

@@ -35,6 +35,8 @@ pub struct CheckReport {
     /// The free-surface treatment of the run (`None`: enclosed flow), with the start-up
     /// surface particle that `auto` found, if any.
     pub free_surface: Option<String>,
+    /// A case with solid regions: the whole report ([`super::solid::check_summary`]).
+    pub solid_summary: Option<String>,
 }
 
 /// Bytes per particle: fields, solver state and per-step temporaries (≈ 24 D + 20 doubles).
@@ -99,11 +101,15 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         memory_bytes: n as f64 * (bytes_per_particle(D) + mean_neighbours * bytes_per_pair(D)),
         run_refusals,
         free_surface,
+        solid_summary: None,
     })
 }
 
 impl std::fmt::Display for CheckReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(s) = &self.solid_summary {
+            return write!(f, "{s}");
+        }
         writeln!(
             f,
             "case `{}`: {}D, Δx = {} m, h = {:.4e} m ({})",

@@ -6,6 +6,7 @@ pub mod driver;
 pub mod free_surface;
 pub mod probes;
 pub mod progress;
+pub mod solid;
 
 pub use check::CheckReport;
 pub use driver::{RunOptions, RunSummary};
@@ -18,6 +19,27 @@ use std::path::Path;
 /// Validates the case file at `path` and reports on it (see [`check::check_dim`]).
 pub fn check_case(path: &Path) -> Result<CheckReport> {
     let case = load_case(path)?;
+    if !case.solids.is_empty() {
+        let summary = match case.dimension {
+            2 => solid::check_summary::<2>(&case)?,
+            _ => solid::check_summary::<3>(&case)?,
+        };
+        return Ok(CheckReport {
+            name: case.name.clone(),
+            dimension: case.dimension,
+            spacing: case.spacing,
+            h: case.smoothing_ratio * case.spacing,
+            kernel: case.kernel.name(),
+            regions: Vec::new(),
+            mean_neighbours: 0.0,
+            dt: 0.0,
+            steps: 0.0,
+            memory_bytes: 0.0,
+            run_refusals: Vec::new(),
+            free_surface: None,
+            solid_summary: Some(summary),
+        });
+    }
     match case.dimension {
         2 => check::check_dim::<2>(&case),
         _ => check::check_dim::<3>(&case),
@@ -27,6 +49,12 @@ pub fn check_case(path: &Path) -> Result<CheckReport> {
 /// Runs the case file at `path` (see [`driver::run_dim`]).
 pub fn run_case(path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     let case = load_case(path)?;
+    if !case.solids.is_empty() {
+        return match case.dimension {
+            2 => solid::run_solid_dim::<2>(&case, opts),
+            _ => solid::run_solid_dim::<3>(&case, opts),
+        };
+    }
     match case.dimension {
         2 => driver::run_dim::<2>(&case, opts),
         _ => driver::run_dim::<3>(&case, opts),

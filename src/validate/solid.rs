@@ -8,11 +8,11 @@ mod plot;
 pub use plot::plot_solid;
 
 use crate::solid::{
-    DpMatching, Elastic, MohrCoulomb, Platen, PlatenContact, Solid, SolidGradient, SolidMaterial,
-    SolidOptions, SurfaceLoad, face_particles,
+    DpMatching, Elastic, J2, MohrCoulomb, Platen, PlatenContact, Solid, SolidGradient,
+    SolidMaterial, SolidOptions, SurfaceLoad, face_particles,
 };
 use crate::{Error, Result};
-use nalgebra::{SVector, Vector2};
+use nalgebra::{SVector, Vector2, Vector3};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -27,6 +27,13 @@ pub struct SolidBenchConfig {
     pub block_particles: usize,
     /// Particles across the Brazilian disc's diameter.
     pub disc_particles: usize,
+    /// Particles across the width of the 3D J2 tension block (its height is twice that).
+    pub j2_particles: usize,
+    /// Kelvin–Voigt damping ζ of the J2 test. Its viscous stress ζ ρ₀ c_p h ε̇, with
+    /// ε̇ ≈ 5 ε_y / (0.875 · 30 H/c_p), is ≈ 0.19 ζ (h/H) ρ₀c_p² ε_y ≈ 0.033 ζ σ_y at 5
+    /// particles across (h/H = 0.13, ρ₀c_p² = 1.35 E): ζ = 0.05 keeps this bias of the measured
+    /// stress below 0.2 % of σ_y (the block tests' ζ = 0.2 would give 0.7 %).
+    pub j2_viscosity: f64,
     /// Hourglass coefficient α_HG.
     pub hourglass: f64,
     /// Kelvin–Voigt damping ζ of the quasi-static tests (the plate runs undamped).
@@ -48,6 +55,8 @@ impl Default for SolidBenchConfig {
             plate_vf: 0.005,
             block_particles: 40,
             disc_particles: 60,
+            j2_particles: 12,
+            j2_viscosity: 0.05,
             hourglass: 1.0,
             viscosity: 0.2,
             load_transits: 60.0,
@@ -64,6 +73,7 @@ impl SolidBenchConfig {
             ("plate layers", self.plate_layers, 3),
             ("block particles", self.block_particles, 4),
             ("disc particles", self.disc_particles, 10),
+            ("J2 block particles", self.j2_particles, 4),
         ] {
             if n < min {
                 return Err(Error::invalid(
@@ -87,7 +97,9 @@ impl SolidBenchConfig {
         let ok = self.hourglass.is_finite()
             && self.hourglass >= 0.0
             && self.viscosity.is_finite()
-            && self.viscosity >= 0.0;
+            && self.viscosity >= 0.0
+            && self.j2_viscosity.is_finite()
+            && self.j2_viscosity >= 0.0;
         if !ok {
             return Err(Error::invalid(
                 "hourglass coefficient or viscosity",
@@ -131,6 +143,9 @@ pub struct SolidReport {
     /// Axial stress against axial strain of every block test (Pa against −).
     #[serde(skip)]
     pub stress_strain: Vec<Curve>,
+    /// Axial stress against axial log strain of the 3D J2 tension test (Pa against −).
+    #[serde(skip)]
+    pub j2_curve: Curve,
     /// Brazilian load 2P/(πD) against platen closure over D.
     #[serde(skip)]
     pub brazilian_curve: Curve,
@@ -615,6 +630,133 @@ pub fn run_brazilian(
 }
 
 // ------------------------------------------------------------------------------------------
+// J2 (von Mises) uniaxial tension in 3D
+
+/// The J2 check's steel-like material: ρ = 7800 kg/m³, E = 200 GPa, ν = 0.3, σ_y = 250 MPa,
+/// perfectly plastic (H = 0).
+pub fn j2_material() -> J2 {
+    J2 {
+        elastic: Elastic {
+            density: 7800.0,
+            young: 2e11,
+            poisson: 0.3,
+        },
+        yield_stress: 2.5e8,
+        hardening: 0.0,
+    }
+}
+
+/// The 3D J2 tension test's outcome.
+#[derive(Debug, Clone)]
+pub struct J2Outcome {
+    /// Mean axial Cauchy stress over the axial log strains 3 ε_y … 5 ε_y (ε_y = σ_y/E): the
+    /// perfectly plastic plateau, closed form σ_y + H ε̄ᵖ (Pa).
+    pub plateau: f64,
+    /// Axial Cauchy stress when the axial log strain first reaches ε_y/2 (Pa).
+    pub elastic_stress: f64,
+    /// Its closed form for Hencky elasticity in uniaxial stress: τ = E ln λ, σ = τ/J, with λ the
+    /// platen stretch and J = V/V⁰ measured at the same step (Pa).
+    pub elastic_expected: f64,
+    /// Axial stress against axial log strain.
+    pub curve: Curve,
+}
+
+/// Runs uniaxial tension of a J2 block (W × W × 2W, `n` particles across W) in 3D between two
+/// symmetry platens (frictionless, bonded through mirror particles), its four sides free, to an
+/// axial log strain of 5 ε_y over `cfg.load_transits` / 2 P-wave transit times of its height,
+/// with the Kelvin–Voigt damping `cfg.j2_viscosity`. The stress is homogeneous (uniaxial), so
+/// the closed forms are those of one material point: σ = E ln λ / J in the elastic range and
+/// the plateau σ_y (perfect plasticity) after yield.
+pub fn run_j2_tension_3d(material: &J2, n: usize, cfg: &SolidBenchConfig) -> Result<J2Outcome> {
+    let w = BLOCK_WIDTH;
+    let h = 2.0 * w;
+    let dx = w / n as f64;
+    let pos = crate::scene::lattice_points::<3>(SVector::repeat(0.5 * dx), dx, [n, n, 2 * n]);
+    let opts = SolidOptions {
+        hourglass: cfg.hourglass,
+        viscosity: cfg.j2_viscosity,
+        gradient: cfg.gradient,
+        ..SolidOptions::default()
+    };
+    let mut body = Solid::new(pos, dx, SolidMaterial::J2(*material), opts)?;
+    let e = material.elastic;
+    let yield_strain = material.yield_stress / e.young;
+    let transit = h / e.p_wave_speed();
+    let load_time = 0.5 * cfg.load_transits * transit;
+    let target = 5.0 * yield_strain;
+    let speed = h * target.exp_m1() / (load_time * (1.0 - 0.25 * 0.5));
+    let platen = |normal: Vector3<f64>, point: Vector3<f64>, velocity: Vector3<f64>| Platen {
+        normal,
+        point,
+        velocity,
+        start: 0.0,
+        ramp: 0.25 * load_time,
+        offset: 0.5 * dx,
+        contact: PlatenContact::Symmetric,
+    };
+    let bottom = body.add_platen(platen(Vector3::z(), Vector3::zeros(), Vector3::zeros()))?;
+    let top = body.add_platen(platen(
+        -Vector3::z(),
+        Vector3::new(0.0, 0.0, h),
+        Vector3::new(0.0, 0.0, speed),
+    ))?;
+    let volume0: f64 = body.reference().volume[..body.len()].iter().sum();
+    let mut curve = Curve {
+        label: format!("J2 uniaxial tension, 3D, {n} across"),
+        points: Vec::new(),
+    };
+    let (mut plateau_sum, mut plateau_count) = (0.0, 0usize);
+    let mut elastic = None;
+    loop {
+        body.step()?;
+        let (pb, pt) = (
+            body.platen(bottom).expect("added"),
+            body.platen(top).expect("added"),
+        );
+        let height = (pt.point - pb.point).dot(&pb.normal);
+        let strain = (height / h).ln();
+        let volume: f64 = body
+            .deformation()
+            .iter()
+            .zip(&body.reference().volume)
+            .map(|(f, v)| f.determinant() * v)
+            .sum();
+        let load = |k: usize| {
+            let p = body.platen(k).expect("added");
+            -body.platen_reaction(k).expect("added").dot(&p.normal)
+        };
+        let stress = 0.5 * (load(bottom) + load(top)) / (volume / height);
+        if body.steps() % 10 == 0 {
+            curve.points.push((strain, stress));
+        }
+        if elastic.is_none() && strain >= 0.5 * yield_strain {
+            elastic = Some((stress, e.young * strain * volume0 / volume));
+        }
+        if strain >= 3.0 * yield_strain {
+            plateau_sum += stress;
+            plateau_count += 1;
+        }
+        if strain >= target {
+            break;
+        }
+        if body.time() > 2.0 * load_time {
+            return Err(Error::StepFailed {
+                step: body.steps(),
+                time: body.time(),
+                message: "the J2 block did not reach its target strain".into(),
+            });
+        }
+    }
+    let (elastic_stress, elastic_expected) = elastic.expect("the target strain is past ε_y/2");
+    Ok(J2Outcome {
+        plateau: plateau_sum / plateau_count.max(1) as f64,
+        elastic_stress,
+        elastic_expected,
+        curve,
+    })
+}
+
+// ------------------------------------------------------------------------------------------
 
 /// Confining pressures of `biaxial_compression_1..3`, in units of the cohesion.
 pub const CONFINING_OVER_COHESION: [f64; 3] = [0.5, 1.0, 2.0];
@@ -627,6 +769,7 @@ pub fn run_solid(cfg: &SolidBenchConfig, log: &mut dyn FnMut(String)) -> Result<
         results: Vec::new(),
         plate_tip: Curve::default(),
         stress_strain: Vec::new(),
+        j2_curve: Curve::default(),
         brazilian_curve: Curve::default(),
         brazilian_disc: Vec::new(),
         brazilian_origin: (0.0, 0.0),
@@ -701,6 +844,27 @@ pub fn run_solid(cfg: &SolidBenchConfig, log: &mut dyn FnMut(String)) -> Result<
             points: out.curve.points,
         });
     }
+
+    let t = Instant::now();
+    let j2 = j2_material();
+    let out = run_j2_tension_3d(&j2, cfg.j2_particles, cfg)?;
+    push(
+        &mut report,
+        "j2_tension_3d_elastic",
+        out.elastic_stress,
+        out.elastic_expected,
+        t,
+        log,
+    );
+    push(
+        &mut report,
+        "j2_tension_3d_plateau",
+        out.plateau,
+        j2.yield_stress,
+        t,
+        log,
+    );
+    report.j2_curve = out.curve;
 
     let t = Instant::now();
     let disc = disc_material();

@@ -29,7 +29,8 @@ fn series(label: &str, points: &[(f64, f64)], k: usize) -> Series {
     }
 }
 
-/// Writes `solid_plate_tip.png`, `solid_stress_strain.png`, `solid_brazilian_load.png` and
+/// Writes `solid_plate_tip.png`, `solid_stress_strain.png`, `solid_j2_tension_3d.png`,
+/// `solid_brazilian_load.png` and
 /// `solid_brazilian_disc.png` into `dir` and returns their paths.
 pub fn plot_solid(report: &SolidReport, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|source| crate::Error::Io {
@@ -88,6 +89,30 @@ pub fn plot_solid(report: &SolidReport, dir: &Path) -> Result<Vec<PathBuf>> {
         550,
     )?;
     out.push(path);
+    if !report.j2_curve.points.is_empty() {
+        let path = dir.join("solid_j2_tension_3d.png");
+        draw_linear(
+            &path,
+            &[LinearPanel {
+                title: "J2 uniaxial tension, 3D (plateau: σ_y = 250 MPa)".into(),
+                x_label: "axial log strain (10⁻³)".into(),
+                y_label: "axial stress (MPa)".into(),
+                series: vec![series(
+                    &report.j2_curve.label,
+                    &report
+                        .j2_curve
+                        .points
+                        .iter()
+                        .map(|&(e, s)| (1e3 * e, 1e-6 * s))
+                        .collect::<Vec<_>>(),
+                    0,
+                )],
+            }],
+            900,
+            500,
+        )?;
+        out.push(path);
+    }
     let path = dir.join("solid_brazilian_load.png");
     let load: Vec<(f64, f64)> = report
         .brazilian_curve
