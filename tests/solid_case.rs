@@ -73,3 +73,34 @@ fn a_solid_run_writes_the_solid_fields_and_the_platen_reactions() {
         0.5 * (last[top] - last[bottom])
     );
 }
+
+#[test]
+fn a_clamp_shape_holds_the_solid_particles_inside_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let case = dir.path().join("cantilever.toml");
+    // A 1 m × 0.1 m cantilever at Δx = 0.025 m (4 layers) clamped over x < 0.075 m: the lattice
+    // columns at x = 0.0125, 0.0375, 0.0625 m, i.e. 3 × 4 = 12 particles.
+    std::fs::write(
+        &case,
+        "[simulation]\ndimension = 2\nspacing = 0.025\nsmoothing_ratio = 1.3\nend_time = 0.002\n\
+         gravity = [0.0, -9.81]\n\
+         [materials.rubber]\nmodel = \"neo_hookean\"\nyoung = 1.0e6\npoisson = 0.3\n\
+         [[regions]]\nkind = \"solid\"\nshape = { type = \"box\", lower = [0.0, 0.0], upper = [1.0, 0.1] }\n\
+         clamp = { type = \"box\", lower = [-1.0, -1.0], upper = [0.075, 1.0] }\n",
+    )
+    .expect("writable");
+    let path = case.to_str().expect("UTF-8");
+    let (code, out, err) = ryushi(&["check", path]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("160 particles (12 clamped"), "{out}");
+    let out_dir = dir.path().join("out");
+    let (code, _, err) = ryushi(&[
+        "run",
+        path,
+        "--out",
+        out_dir.to_str().expect("UTF-8"),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out_dir.join("series.csv").exists());
+}

@@ -374,9 +374,12 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
     // [materials]
     let mut materials = std::collections::BTreeMap::new();
     let mut solid_materials = std::collections::BTreeMap::new();
+    // Every material with a solid model, valid or not (an invalid one has its own problem).
+    let mut solid_model_names: Vec<String> = Vec::new();
     for (mname, m) in &raw.materials {
         let key = format!("materials.{mname}");
         if let Some(model) = m.model.as_deref().filter(|m| SOLID_MODELS.contains(m)) {
+            solid_model_names.push(mname.clone());
             if let Some(sm) = solid_material(&mut c, m, model, &key, dim) {
                 solid_materials.insert(mname.clone(), sm);
             }
@@ -443,7 +446,19 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         let key = format!("regions[{i}]");
         let rname = r.name.clone().unwrap_or_else(|| format!("region {i}"));
         if r.kind == "solid" {
-            if let Some(sr) = solid_region(&mut c, r, &key, rname, &solid_materials, dim) {
+            let invalid_material = match &r.material {
+                Some(m) => solid_model_names.contains(m) && !solid_materials.contains_key(m),
+                None => solid_model_names.len() == 1 && solid_materials.is_empty(),
+            };
+            if let Some(sr) = solid_region(
+                &mut c,
+                r,
+                &key,
+                rname,
+                &solid_materials,
+                invalid_material,
+                dim,
+            ) {
                 solids.push(sr);
             }
             continue;
@@ -791,16 +806,19 @@ fn solid_material(
 }
 
 /// Checks a `solid` region: a solid material (named, or the case's only one), its shape, the
-/// optional clamp shape and the initial velocity.
+/// optional clamp shape and the initial velocity. `invalid_material`: the region's material has
+/// a solid model but was rejected (its problem is already reported; no second one here).
 fn solid_region(
     c: &mut Checker,
     r: &super::schema::Region,
     key: &str,
     name: String,
     materials: &std::collections::BTreeMap<String, crate::solid::SolidMaterial>,
+    invalid_material: bool,
     dim: usize,
 ) -> Option<super::model::SolidRegionSpec> {
     let material = match &r.material {
+        _ if invalid_material => None,
         Some(m) => match materials.get(m) {
             Some(v) => Some(*v),
             None => {
