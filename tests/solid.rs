@@ -229,7 +229,8 @@ use ryushi::solid::{Platen, PlatenContact};
 /// v = A X (A diagonal: the platens' normal velocities): with mirror particles every particle
 /// has its interior support, so the uniform stress of the homogeneous motion is a discrete
 /// equilibrium and the motion must stay affine (zero acceleration) to round-off, corners
-/// included (they need the reflections in two or three planes).
+/// included (they need the reflections in two or three planes), and each platen's reaction is
+/// the traction −σ_nn A of that stress on its face.
 fn symmetry_platens_keep_a_homogeneous_motion<const D: usize>(n: usize) {
     let dx = 0.1;
     let x0 = lattice_points::<D>(SVector::repeat(0.5 * dx), dx, [n; D]);
@@ -289,6 +290,23 @@ fn symmetry_platens_keep_a_homogeneous_motion<const D: usize>(n: usize) {
         "{D}D: stress spread {spread:e} of {:e}",
         s[0].amax()
     );
+    // Each platen's reaction is the traction of the homogeneous stress on its face:
+    // R·n = −(n·σ n) A, with the face's current area A = Π_{j ≠ k} W F_jj.
+    let f = body.deformation()[0];
+    for k in 0..2 * D {
+        let axis = k / 2;
+        let platen = body.platen(k).unwrap();
+        let area: f64 = (0..D)
+            .filter(|&j| j != axis)
+            .map(|j| width * f[(j, j)])
+            .product();
+        let expected = -s[0][(axis, axis)] * area;
+        let got = body.platen_reaction(k).unwrap().dot(&platen.normal);
+        assert!(
+            (got - expected).abs() < 1e-9 * expected.abs(),
+            "{D}D platen {k}: reaction {got:e} vs −σ A = {expected:e}"
+        );
+    }
 }
 
 #[test]
