@@ -102,5 +102,49 @@ fn a_clamp_shape_holds_the_solid_particles_inside_it() {
         "--quiet",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(out_dir.join("series.csv").exists());
+    // The last frame, read by the independent Python reader.
+    let py = std::process::Command::new("python3")
+        .arg("tests/read_vtp.py")
+        .arg(&out_dir)
+        .output()
+        .expect("python3 is installed (CI installs it)");
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).expect("one JSON object");
+    assert_eq!(v["points"], 160);
+    let clamped: Vec<i64> = serde_json::from_value(v["clamped"].clone()).expect("clamped");
+    let u: Vec<f64> = serde_json::from_value(v["displacement"].clone()).expect("displacement");
+    assert_eq!(clamped.iter().filter(|&&c| c == 1).count(), 12);
+    // The last series row: time t and step Δt.
+    let series = std::fs::read_to_string(out_dir.join("series.csv")).expect("series.csv");
+    let last: Vec<f64> = series
+        .lines()
+        .last()
+        .expect("rows")
+        .split(',')
+        .map(|x| x.parse().expect("a number"))
+        .collect();
+    let (t, dt) = (last[0], last[2]);
+    // Beyond the elastic wave from the clamp (c_p t ≈ 0.07 m plus a support) the beam falls
+    // freely: symplectic Euler gives u_y = −g Δt² n(n + 1)/2 = −½ g t (t + Δt) exactly. The
+    // explicit scheme's numerical precursor reaches one support (0.065 m) further each step with
+    // an amplitude falling about as CFL^k = 0.15^k after k supports, so from x > 0.8 m (11
+    // supports from the clamp, ≈ 10⁻⁹) the free fall holds to 10⁻⁶.
+    let free_fall = -0.5 * 9.81 * t * (t + dt);
+    // Particles are numbered x fastest, 40 per row: column c = i % 40 at x = (c + ½) Δx.
+    for i in 0..160 {
+        let (ux, uy) = (u[3 * i], u[3 * i + 1]);
+        if clamped[i] == 1 {
+            assert_eq!((ux, uy), (0.0, 0.0), "clamped particle {i} moved");
+        } else if i % 40 >= 32 {
+            assert!(
+                (uy - free_fall).abs() < 1e-6 * free_fall.abs()
+                    && ux.abs() < 1e-6 * free_fall.abs(),
+                "particle {i}: u = ({ux:e}, {uy:e}) vs free fall {free_fall:e}"
+            );
+        }
+    }
 }
