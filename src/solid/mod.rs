@@ -5,7 +5,7 @@
 //!
 //! | file | what it computes |
 //! |---|---|
-//! | [`reference`] | reference configuration: X, V⁰, neighbours fixed at t = 0, W⁰_ij, ∇₀W_ij, L⁰_i |
+//! | [`reference`](mod@reference) | reference configuration: X, V⁰, neighbours fixed at t = 0, W⁰_ij, ∇₀W_ij, L⁰_i |
 //! | [`deformation`] | F_i = [Σ_j V⁰_j (x_j − x_i) ⊗ ∇₀W_ij] L⁰_iᵀ (exact for homogeneous deformations) |
 //! | [`material`] | Kirchhoff stress from F: Neo-Hookean; Hencky + Drucker–Prager/Mohr–Coulomb with tension cut-off; Hencky + J2 |
 //! | [`forces`] | momentum balance with the first Piola–Kirchhoff stress, hourglass control |
