@@ -614,6 +614,7 @@ impl<const D: usize> Isph<D> {
 
         // Pressure Poisson system: fluid rows from the Laplacian weights, wall rows extrapolate.
         let t = Instant::now();
+        let body_particle: Vec<bool> = p.body.iter().map(|&b| b != NO_BODY).collect();
         let rhs = assemble_ppe(
             &PpeInput {
                 graph,
@@ -631,6 +632,7 @@ impl<const D: usize> Isph<D> {
                 reference_density: &self.reference_density,
                 gravity: opts.gravity,
                 dt,
+                body_particle: &body_particle,
             },
             &mut self.matrix,
         );
@@ -935,6 +937,12 @@ impl<const D: usize> Isph<D> {
                 reference_density: &zeros,
                 gravity: SVector::zeros(),
                 dt: 1.0,
+                body_particle: &self
+                    .particles
+                    .body
+                    .iter()
+                    .map(|&b| b != NO_BODY)
+                    .collect::<Vec<_>>(),
             },
             &mut matrix,
         );

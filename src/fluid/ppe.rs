@@ -34,6 +34,9 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub reference_density: &'a [f64],
     pub gravity: SVector<f64, D>,
     pub dt: f64,
+    /// Particles of rigid bodies: without a fluid neighbour their row is p = 0 (a body in the
+    /// air is a cluster of its own; Shepard rows among its particles alone would be singular).
+    pub body_particle: &'a [bool],
 }
 
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
@@ -106,6 +109,8 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
             let all_weight: f64 = disp.iter().map(|d| kernel.w(d.norm())).sum();
             let (use_all, total) = if fluid_weight > 0.0 {
                 (false, fluid_weight)
+            } else if inp.body_particle[i] {
+                (false, 0.0)
             } else {
                 (true, all_weight)
             };

@@ -72,6 +72,9 @@ pub fn tank_with_bodies(
         free_surface: Some(FreeSurface::kernel_sum(0.95)),
         position_update: PositionUpdate::Projected,
         wall_pressure: WallPressure::Pairwise,
+        // The CFL limit of the shallow-water wave speed sqrt(g d): the flow starts at rest,
+        // where the gravity limit alone (6.9 ms at Δx = 5 mm) breaks the surface up.
+        max_dt: 0.2 * dx / (G * depth).sqrt(),
         ..IsphOptions::default()
     };
     // The added-mass estimate: the water mass of the whole body's volume (a circle's added
