@@ -480,14 +480,7 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
     };
     let report = run_solid(&cfg, &mut |line| eprintln!("{line}")).context("validate solid")?;
     create_out_dir(&args.out)?;
-    let json = serde_json::to_string(&report).context("serialising the results")?;
-    let results_path = args.out.join("results.json");
-    std::fs::write(&results_path, &json)
-        .map_err(|source| ryushi::Error::Io {
-            path: results_path,
-            source,
-        })
-        .context("writing results.json")?;
+    let json = write_results_json(&args.out, &report)?;
     if args.json {
         println!("{json}");
     } else {
@@ -538,14 +531,7 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
     create_out_dir(&args.out)?;
     let report =
         run_rigid(&cfg, &args.out, &mut |line| eprintln!("{line}")).context("validate rigid")?;
-    let json = serde_json::to_string(&report).context("serialising the results")?;
-    let results_path = args.out.join("results.json");
-    std::fs::write(&results_path, &json)
-        .map_err(|source| ryushi::Error::Io {
-            path: results_path,
-            source,
-        })
-        .context("writing results.json")?;
+    let json = write_results_json(&args.out, &report)?;
     if args.json {
         println!("{json}");
     } else {
@@ -957,6 +943,22 @@ fn residual_tolerance(t: f64) -> Result<f64, Failure> {
 }
 
 /// Creates the output folder (an I/O error names it).
+/// Writes `report` as JSON to `DIR/results.json` and returns the JSON text.
+fn write_results_json(
+    dir: &std::path::Path,
+    report: &impl serde::Serialize,
+) -> Result<String, Failure> {
+    let json = serde_json::to_string(report).context("serialising the results")?;
+    let results_path = dir.join("results.json");
+    std::fs::write(&results_path, &json)
+        .map_err(|source| ryushi::Error::Io {
+            path: results_path,
+            source,
+        })
+        .context("writing results.json")?;
+    Ok(json)
+}
+
 fn create_out_dir(dir: &std::path::Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|source| ryushi::Error::Io {
