@@ -172,7 +172,7 @@ struct RigidArgs {
     #[arg(long, default_value_t = 20)]
     resolution: usize,
     /// Also run the fluid benchmarks (floating box, falling bodies). Not yet passing: the
-    /// free surface of still water is not at rest in the ISPH solver (see the README).
+    /// floating box's heave is not damped (see the README).
     #[arg(long)]
     fluid: bool,
     /// Only the benchmarks whose name starts with this (e.g. floating, falling_square).

@@ -630,6 +630,7 @@ impl<const D: usize> Isph<D> {
                 density: rho0,
                 alpha: opts.alpha,
                 reference_density: &self.reference_density,
+                band: &band,
                 gravity: opts.gravity,
                 dt,
                 body_particle: &body_particle,
@@ -709,6 +710,25 @@ impl<const D: usize> Isph<D> {
             })
         } else {
             ops.gradient.apply(graph, &pressure)
+        };
+        // The standard rows of the surface band see only part of a linear pressure field
+        // (their support is truncated by the free surface), so still water there would sink
+        // at a fraction of g: they act on the pressure less the hydrostatic field ρ₀ g·x, whose
+        // gradient ρ₀ g is added exactly. On the inner band only, where the pressure is solved
+        // (a surface particle keeps the corrected gradient, a droplet's fallback row nothing).
+        let grad_p = if opts.free_surface.is_some() && opts.gradient != GradientModel::Standard {
+            let inner_band: Vec<bool> = (0..n)
+                .map(|i| is_fluid[i] && band[i] && !surface[i])
+                .collect();
+            hydrostatic_completion(
+                graph,
+                &ops.gradient.weights,
+                &inner_band,
+                opts.gravity * rho0,
+                grad_p,
+            )
+        } else {
+            grad_p
         };
         let u_new: Vec<SVector<f64, D>> = (0..n)
             .into_par_iter()
@@ -935,6 +955,7 @@ impl<const D: usize> Isph<D> {
                 density: self.options.density,
                 alpha: 0.0,
                 reference_density: &zeros,
+                band: &vec![false; n],
                 gravity: SVector::zeros(),
                 dt: 1.0,
                 body_particle: &self
@@ -948,6 +969,35 @@ impl<const D: usize> Isph<D> {
         );
         Ok(matrix)
     }
+}
+
+/// Adds to each row of `grad` flagged in `rows` the part of the uniform gradient `c` that
+/// the row's weights miss: c − Σ_j g_ij ((x_j − x_i)·c). The row then computes
+/// Σ_j g_ij (φ_j − φ_i) of φ − c·x plus the exact gradient c of c·x — exact for any field that
+/// differs from c·x by a constant, whatever the support. With c = ρ₀ g this makes hydrostatic
+/// pressure an equilibrium of the standard (uncorrected) rows next to a free surface, where
+/// Σ_j g_ij ⊗ (x_j − x_i) falls short of the identity (the corrected gradient of Bonet & Lok
+/// 1999 restores it for every linear field, but amplifies the pressure differences at impacts).
+fn hydrostatic_completion<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    weights: &[SVector<f64, D>],
+    rows: &[bool],
+    c: SVector<f64, D>,
+    mut grad: Vec<SVector<f64, D>>,
+) -> Vec<SVector<f64, D>> {
+    grad.par_iter_mut().enumerate().for_each(|(i, g)| {
+        if !rows[i] {
+            return;
+        }
+        let seen = weights[graph.pair_range(i)]
+            .iter()
+            .zip(graph.displacements_of(i))
+            .fold(SVector::<f64, D>::zeros(), |acc, (w, d)| {
+                acc + *w * d.dot(&c)
+            });
+        *g += c - seen;
+    });
+    grad
 }
 
 /// Shepard average Σ_f W_if v_f / Σ_f W_if of `v` over particle i's fluid neighbours; `None`

@@ -32,6 +32,9 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub alpha: f64,
     /// Target density of the α term per particle (initial summation density).
     pub reference_density: &'a [f64],
+    /// Fluid particles of the surface band (a surface particle within the support; standard
+    /// Laplacian rows): their rows act on p − ρ₀ g·x, and their α term acts on compression only.
+    pub band: &'a [bool],
     pub gravity: SVector<f64, D>,
     pub dt: f64,
     /// Particles of rigid bodies: without a fluid neighbour their row is p = 0 (a body in the
@@ -41,8 +44,8 @@ pub(crate) struct PpeInput<'a, const D: usize> {
 
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
 /// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt², wall rows
-/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf (ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n), free-surface rows
-/// p_i = 0 (NOTES §1.5, as PySPH's `FreeSurfaceBoundaryCondition`).
+/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf [(ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n) + ρ₀ g·(x_w − x_f)_t],
+/// free-surface rows p_i = 0 (NOTES §1.5, as PySPH's `FreeSurfaceBoundaryCondition`).
 pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMatrix) -> Vec<f64> {
     let graph = inp.graph;
     let kernel = inp.kernel;
@@ -56,12 +59,32 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
             if inp.surface[i] {
                 0.0
             } else if is_fluid[i] {
-                rho0 / dt * inp.div_star[i]
-                    + inp.alpha * (inp.reference_density[i] - inp.rho_star[i]) / (dt * dt)
+                let deficit = inp.reference_density[i] - inp.rho_star[i];
+                if inp.band[i] {
+                    // The surface band: a truncated support, whose density cannot reach the
+                    // reference (the α term only resists compression there) and whose standard
+                    // Laplacian rows see a linear field as a source: they act on p − ρ₀ g·x
+                    // (its Laplacian is zero, so its row sum goes to the right-hand side).
+                    let c = inp.gravity * rho0;
+                    let hydrostatic: f64 = inp.laplacian[graph.pair_range(i)]
+                        .iter()
+                        .zip(graph.displacements_of(i))
+                        .map(|(w, d)| w * d.dot(&c))
+                        .sum();
+                    rho0 / dt * inp.div_star[i]
+                        + hydrostatic
+                        + inp.alpha * deficit.min(0.0) / (dt * dt)
+                } else {
+                    rho0 / dt * inp.div_star[i] + inp.alpha * deficit / (dt * dt)
+                }
             } else {
                 // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
-                // from each fluid neighbour f to the wall particle along the normal:
-                // p_w − p_f = (ρ₀/Δt) ((u*_f − U_w)·n) ((x_w − x_f)·n). Without a normal,
+                // from each fluid neighbour f to the wall particle along the normal, and the
+                // hydrostatic variation along the wall (as the pairwise wall pressure of the
+                // corrector; without it a wall particle beside the free surface took the mean
+                // pressure of the fluid below it):
+                // p_w − p_f = (ρ₀/Δt) ((u*_f − U_w)·n) ((x_w − x_f)·n) + ρ₀ g·(x_w − x_f)_t.
+                // Without a normal,
                 // the hydrostatic extrapolation of Adami et al. (2012): ρ₀ g·(x_w − x_f).
                 let nw = inp.wall_normal[i];
                 let (mut sw, mut s) = (0.0, 0.0);
@@ -74,6 +97,7 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
                             inp.gravity.dot(&(-d))
                         } else {
                             (inp.u_star[j] - inp.wall_velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
+                                + inp.gravity.dot(&(-d - nw * (-d).dot(&nw)))
                         };
                     }
                 }

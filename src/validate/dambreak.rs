@@ -338,6 +338,10 @@ pub fn build_dambreak(cfg: &DamBreakConfig) -> Result<Isph<2>> {
         krylov: cfg.krylov,
         shifting: cfg.shifting,
         cfl: cfg.cfl,
+        // The CFL limit of the shallow-water wave speed sqrt(g 2a): the column starts at rest,
+        // where the gravity limit alone (5.9 ms at nx = 40) lets the first steps break the
+        // surface up.
+        max_dt: cfg.cfl * dx / (GRAVITY * 2.0 * a).sqrt(),
         free_surface: Some(cfg.free_surface),
         position_update: PositionUpdate::Projected,
         wall_pressure: WallPressure::Pairwise,

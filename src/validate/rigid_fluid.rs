@@ -118,8 +118,12 @@ pub fn body(
 /// A box 0.2 m × 0.1 m of density 500 kg/m³ in a tank 0.6 m wide with 0.3 m of water,
 /// released with a draft of 0.04 m (equilibrium: ρ_b/ρ_w × 0.1 = 0.05 m) at `resolution`
 /// particles across its height; runs to `end_time` and reports the mean draft over its second
-/// half, the draft measured from the water level that the fluid's volume gives,
-/// L = (N_f Δx² + B d)/W, so d = (N_f Δx²/W − y_bottom)/(1 − B/W).
+/// half, the draft measured from the water level beside the box: the mean height of the
+/// free-surface particles more than 4 Δx from its sides, plus Δx/2 (the surface layer's centres
+/// lie half a spacing below the surface). The draft that the fluid's volume would give if the
+/// water were exactly incompressible, L = (N_f Δx² + B d)/W, so
+/// d = (N_f Δx²/W − y_bottom)/(1 − B/W), is reported beside it (`volume_draft`): a 1 % volume
+/// error moves it by 6 % of the draft.
 pub fn floating_box(
     resolution: usize,
     end_time: f64,
@@ -153,34 +157,53 @@ pub fn floating_box(
         .iter()
         .filter(|k| **k == ParticleKind::Fluid)
         .count() as f64;
-    let draft_of = |y_bottom: f64| (n_fluid * dx * dx / w - y_bottom) / (1.0 - bw / w);
-    let (mut sum, mut count) = (0.0, 0usize);
+    let volume_draft = |y_bottom: f64| (n_fluid * dx * dx / w - y_bottom) / (1.0 - bw / w);
+    let level_beside = |sim: &FluidBodies<2>| -> Option<f64> {
+        let x_box = sim.bodies.bodies[0].position[0];
+        let p = &sim.fluid.particles;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for (i, &s) in sim.fluid.free_surface().iter().enumerate() {
+            if s && (p.position[i][0] - x_box).abs() > 0.5 * bw + 4.0 * dx {
+                sum += p.position[i][1];
+                count += 1;
+            }
+        }
+        (count > 0).then(|| sum / count as f64 + 0.5 * dx)
+    };
+    let (mut sum, mut sum_volume, mut span) = (0.0, 0.0, 0.0);
     let mut next_log = 0.0;
     while sim.fluid.time < end_time {
         let r = sim.step()?;
         let y_bottom = sim.bodies.bodies[0].position[1] - 0.5 * bh;
-        let d = draft_of(y_bottom);
+        let level = level_beside(&sim).ok_or_else(|| Error::StepFailed {
+            step: r.fluid.step,
+            time: r.fluid.time,
+            message: "floating box: no free-surface particle beside the box".into(),
+        })?;
+        let d = level - y_bottom;
+        let dv = volume_draft(y_bottom);
         if sim.fluid.time > 0.5 * end_time {
             sum += d * r.fluid.dt;
-            count += 1;
+            sum_volume += dv * r.fluid.dt;
+            span += r.fluid.dt;
         }
         if sim.fluid.time >= next_log {
             log(&format!(
-                "floating box: t = {:.3} s, draft {:.5} m, dt {:.2e}, ppe {}",
-                sim.fluid.time, d, r.fluid.dt, r.fluid.ppe_iterations
+                "floating box: t = {:.3} s, draft {:.5} m (from the volume {:.5} m), dt {:.2e}, ppe {}",
+                sim.fluid.time, d, dv, r.fluid.dt, r.fluid.ppe_iterations
             ));
             next_log += 0.25;
         }
     }
-    if count == 0 {
+    if span == 0.0 {
         return Err(Error::invalid(
             "floating box end time",
             "a positive end time",
         ));
     }
-    let _ = count;
-    let mean = sum / (sim.fluid.time - 0.5 * end_time);
+    let mean = sum / span;
     let mut res = RigidResult::new("floating_draft", mean, rho_b / RHO_WATER * bh);
+    res.details.push(("volume_draft".into(), sum_volume / span));
     res.details
         .push(("particles".into(), sim.fluid.particles.len() as f64));
     res.details.push(("steps".into(), sim.fluid.steps as f64));
