@@ -687,6 +687,9 @@ impl<const D: usize> Isph<D> {
             let wn = &self.wall_normal;
             graph.par_map_rows(&ops.gradient.weights, |i, nb, w| {
                 let disp = graph.displacements_of(i);
+                let body_normal = is_fluid[i]
+                    .then(|| mean_body_normal(graph, kernel, &p.body, wn, i))
+                    .flatten();
                 nb.iter()
                     .zip(w)
                     .zip(disp)
@@ -697,10 +700,16 @@ impl<const D: usize> Isph<D> {
                             // wall the hydrostatic variation ρ₀ g·d_t (without it a fluid
                             // particle beside a vertical wall saw its own pressure at every
                             // height there and sank along the wall).
-                            let nj = wn[j];
+                            // On a body: one normal for all of i's body neighbours (see
+                            // `mean_body_normal`).
+                            let nj = match body_normal {
+                                Some(n) if p.body[j] != NO_BODY => n,
+                                _ => wn[j],
+                            };
                             let dn = d.dot(&nj);
+                            let approach = (u_star[i] - p.velocity[j]).dot(&nj);
                             pressure[i]
-                                + rho0 / dt * (u_star[i] - p.velocity[j]).dot(&nj) * dn
+                                + rho0 / dt * approach * dn
                                 + rho0 * opts.gravity.dot(&(d - nj * dn))
                         } else {
                             pressure[j]
@@ -998,6 +1007,32 @@ fn hydrostatic_completion<const D: usize>(
         *g += c - seen;
     });
     grad
+}
+
+/// The kernel-weighted mean normal n̄_i = Σ_b W_ib n_b/|Σ_b W_ib n_b| of fluid particle i's
+/// rigid-body neighbours b (`None` without any). The corrector's pairwise wall pressure on a
+/// body uses it for all of them: with each body particle's own normal, a fluid particle moving
+/// along a curved body surface saw its velocity approach the normals ahead of it and leave those
+/// behind, and the Neumann term ρ₀/Δt ((u*_i − U_b)·n_b)((x_b − x_i)·n_b) pushed it on along the
+/// surface with a force ∝ 1/Δt: at a cylinder's water entry the splash ran over the top of the
+/// body and the run blew up within 0.05 s. With one normal the imposed pressure varies only
+/// along n̄_i (the Neumann condition for i's own normal velocity) and the entry runs through.
+fn mean_body_normal<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    body: &[u32],
+    normal: &[SVector<f64, D>],
+    i: usize,
+) -> Option<SVector<f64, D>> {
+    let mut sum = SVector::<f64, D>::zeros();
+    for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+        let j = j as usize;
+        if body[j] != NO_BODY {
+            sum += normal[j] * kernel.w(d.norm());
+        }
+    }
+    let len = sum.norm();
+    (len > 0.0).then(|| sum / len)
 }
 
 /// Shepard average Σ_f W_if v_f / Σ_f W_if of `v` over particle i's fluid neighbours; `None`
