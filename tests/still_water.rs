@@ -26,7 +26,7 @@ fn still_tank(width: f64, depth: f64, end_time: f64) -> (f64, f64) {
         let r = sim.step().unwrap();
         worst = worst.max(r.fluid.max_speed);
     }
-    // The particle nearest to (W/2, d/2) against ρ₀ g (d − Δx/2 − y): the surface layer's
+    // The particle nearest to (W/2, d/2) against ρ₀ g (d − y).
     // centres are the p = 0 level.
     let p = &sim.fluid.particles;
     let target = nalgebra::Vector2::new(0.5 * width, 0.5 * depth);
@@ -38,7 +38,7 @@ fn still_tank(width: f64, depth: f64, end_time: f64) -> (f64, f64) {
                 .total_cmp(&(p.position[b] - target).norm())
         })
         .unwrap();
-    let hydrostatic = 1000.0 * 9.81 * (depth - 0.5 * dx - p.position[i][1]);
+    let hydrostatic = 1000.0 * 9.81 * (depth - p.position[i][1]);
     (worst, (p.pressure[i] - hydrostatic).abs() / hydrostatic)
 }
 

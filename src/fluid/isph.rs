@@ -615,12 +615,36 @@ impl<const D: usize> Isph<D> {
         // Pressure Poisson system: fluid rows from the Laplacian weights, wall rows extrapolate.
         let t = Instant::now();
         let body_particle: Vec<bool> = p.body.iter().map(|&b| b != NO_BODY).collect();
+        // A surface particle's centre lies half a spacing inside the fluid: its Dirichlet value
+        // is the hydrostatic pressure of that depth, p_s = ρ₀ |g| Δx/2 where the outward surface
+        // normal n faces up (−ĝ·n ≥ 0.7: a tilted n beside a wall, where the walls count as
+        // filled space, must not lower it), ramped linearly to 0 at −ĝ·n = 0.3 (steep and
+        // overhanging surfaces; a droplet, whose n vanishes). With
+        // p = 0 at the centres the pressure vanished half a spacing below the surface, and a
+        // floating box sank by that much (+5 % draft at 20 particles across its height).
+        let surface_pressure: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if !surface[i] {
+                    return 0.0;
+                }
+                let nrm = surface_normal(graph, kernel, &volume, i);
+                let half = 0.5 * volume[i].powf(1.0 / D as f64);
+                let g = opts.gravity.norm();
+                if g == 0.0 {
+                    return 0.0;
+                }
+                let facing_up = -opts.gravity.dot(&nrm) / g;
+                rho0 * g * half * ((facing_up - 0.3) / 0.4).clamp(0.0, 1.0)
+            })
+            .collect();
         let rhs = assemble_ppe(
             &PpeInput {
                 graph,
                 kernel,
                 is_fluid: &is_fluid,
                 surface: &surface,
+                surface_pressure: &surface_pressure,
                 laplacian: &ops.laplacian.weights,
                 wall_normal: &self.wall_normal,
                 wall_velocity: &p.velocity,
@@ -663,7 +687,22 @@ impl<const D: usize> Isph<D> {
                     ));
                 }
                 let (amg, _, _) = self.amg.as_ref().expect("built above");
-                solve_bicgstab_amg(&self.matrix, &rhs, &mut pressure, &opts.krylov, amg)
+                match solve_bicgstab_amg(&self.matrix, &rhs, &mut pressure, &opts.krylov, amg) {
+                    // A reused hierarchy (only its finest level refreshed) can stall BiCGSTAB
+                    // when the particles have moved much since it was built: once, rebuild it
+                    // for this matrix and restart from zero.
+                    Err(Error::NoConvergence { .. }) if reuse => {
+                        self.amg = Some((
+                            Amg::new(&self.matrix),
+                            step,
+                            self.particles.position.clone(),
+                        ));
+                        let (amg, _, _) = self.amg.as_ref().expect("built above");
+                        pressure.iter_mut().for_each(|x| *x = 0.0);
+                        solve_bicgstab_amg(&self.matrix, &rhs, &mut pressure, &opts.krylov, amg)
+                    }
+                    other => other,
+                }
             }
             Preconditioner::Jacobi => {
                 solve_bicgstab(&self.matrix, &rhs, &mut pressure, &opts.krylov)
@@ -955,6 +994,7 @@ impl<const D: usize> Isph<D> {
                 kernel: &self.kernel,
                 is_fluid: &is_fluid,
                 surface: &surface,
+                surface_pressure: &zeros,
                 laplacian: &ops.laplacian.weights,
                 wall_normal: &self.wall_normal,
                 wall_velocity: &zero_vectors,

@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 /// Regularisation of the all-Neumann PPE: each fluid diagonal is made larger by this fraction,
 /// which removes the constant null space of an enclosed flow while changing ∇p by a relative
-/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30. Not applied when some particle is on a free surface: its
-/// Dirichlet row p = 0 fixes the pressure level.
+/// O(ε (L/h)²) ≈ 1e-5 at L/h = 30. Applied with a free surface too, for pockets of fluid
+/// without a surface particle.
 const NULL_SPACE_SHIFT: f64 = 1e-8;
 
 /// What the PPE rows are built from.
@@ -17,8 +17,10 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub graph: &'a NeighbourGraph<D>,
     pub kernel: &'a Kernel,
     pub is_fluid: &'a [bool],
-    /// Free-surface fluid particles (Dirichlet rows p = 0); all false for an enclosed flow.
+    /// Free-surface fluid particles (Dirichlet rows); all false for an enclosed flow.
     pub surface: &'a [bool],
+    /// The Dirichlet value of each surface particle's row (see `Isph::step`).
+    pub surface_pressure: &'a [f64],
     /// Laplacian weights c_ij, pair-indexed.
     pub laplacian: &'a [f64],
     /// Outward wall normals (zero: hydrostatic extrapolation instead).
@@ -45,7 +47,9 @@ pub(crate) struct PpeInput<'a, const D: usize> {
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
 /// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt², wall rows
 /// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf [(ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n) + ρ₀ g·(x_w − x_f)_t],
-/// free-surface rows p_i = 0 (NOTES §1.5, as PySPH's `FreeSurfaceBoundaryCondition`).
+/// free-surface rows p_i = p_s,i (0 at the surface itself, NOTES §1.5, as PySPH's
+/// `FreeSurfaceBoundaryCondition`; p_s,i the hydrostatic pressure of the surface particle's
+/// half-spacing below it).
 pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMatrix) -> Vec<f64> {
     let graph = inp.graph;
     let kernel = inp.kernel;
@@ -57,7 +61,7 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
         .into_par_iter()
         .map(|i| {
             if inp.surface[i] {
-                0.0
+                inp.surface_pressure[i]
             } else if is_fluid[i] {
                 let deficit = inp.reference_density[i] - inp.rho_star[i];
                 if inp.band[i] {
@@ -105,11 +109,10 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
             }
         })
         .collect();
-    let shift = if inp.surface.iter().any(|&s| s) {
-        0.0
-    } else {
-        NULL_SPACE_SHIFT
-    };
+    // Also with a free surface: a pocket of fluid with no surface particle (water trapped
+    // against the walls by a falling wave) is an all-Neumann block of its own (the dam break
+    // at 40 across stalled BiCGSTAB on one at t = 1.17 s).
+    let shift = NULL_SPACE_SHIFT;
     matrix.clear(n);
     for i in 0..n {
         let nb = graph.neighbours_of(i);
