@@ -622,22 +622,35 @@ impl<const D: usize> Isph<D> {
         // overhanging surfaces; a droplet, whose n vanishes). With
         // p = 0 at the centres the pressure vanished half a spacing below the surface, and a
         // floating box sank by that much (+5 % draft at 20 particles across its height).
-        let surface_pressure: Vec<f64> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                if !surface[i] {
-                    return 0.0;
-                }
-                let nrm = surface_normal(graph, kernel, &volume, i);
-                let half = 0.5 * volume[i].powf(1.0 / D as f64);
-                let g = opts.gravity.norm();
-                if g == 0.0 {
-                    return 0.0;
-                }
-                let facing_up = -opts.gravity.dot(&nrm) / g;
-                rho0 * g * half * ((facing_up - 0.3) / 0.4).clamp(0.0, 1.0)
-            })
-            .collect();
+        // The outward normal of the fluid on the surface band (zero elsewhere), from the step's
+        // start: the surface particles' Dirichlet value and the band's tangential shifting.
+        let band_normals: Option<Vec<SVector<f64, D>>> = opts.free_surface.map(|_| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    if band[i] {
+                        surface_normal(graph, kernel, &volume, i)
+                    } else {
+                        SVector::zeros()
+                    }
+                })
+                .collect()
+        });
+        let g = opts.gravity.norm();
+        let surface_pressure: Vec<f64> = match &band_normals {
+            Some(normals) if g > 0.0 => (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    if !surface[i] {
+                        return 0.0;
+                    }
+                    let half = 0.5 * volume[i].powf(1.0 / D as f64);
+                    let facing_up = -opts.gravity.dot(&normals[i]) / g;
+                    rho0 * g * half * ((facing_up - 0.3) / 0.4).clamp(0.0, 1.0)
+                })
+                .collect(),
+            _ => vec![0.0; n],
+        };
         let rhs = assemble_ppe(
             &PpeInput {
                 graph,
@@ -765,13 +778,10 @@ impl<const D: usize> Isph<D> {
         // gradient ρ₀ g is added exactly. On the inner band only, where the pressure is solved
         // (a surface particle keeps the corrected gradient, a droplet's fallback row nothing).
         let grad_p = if opts.free_surface.is_some() && opts.gradient != GradientModel::Standard {
-            let inner_band: Vec<bool> = (0..n)
-                .map(|i| is_fluid[i] && band[i] && !surface[i])
-                .collect();
             hydrostatic_completion(
                 graph,
                 &ops.gradient.weights,
-                &inner_band,
+                |i| is_fluid[i] && band[i] && !surface[i],
                 opts.gravity * rho0,
                 grad_p,
             )
@@ -805,19 +815,6 @@ impl<const D: usize> Isph<D> {
             .collect();
         let (shift, u_new) = match opts.shifting {
             Some(s) => {
-                let band_normals = opts.free_surface.map(|_| {
-                    let normals: Vec<SVector<f64, D>> = (0..n)
-                        .into_par_iter()
-                        .map(|i| {
-                            if band[i] {
-                                surface_normal(graph, kernel, &volume, i)
-                            } else {
-                                SVector::zeros()
-                            }
-                        })
-                        .collect();
-                    normals
-                });
                 let tangential = band_normals
                     .as_ref()
                     .map(|nrm| (band.as_slice(), nrm.as_slice()));
@@ -1020,7 +1017,7 @@ impl<const D: usize> Isph<D> {
     }
 }
 
-/// Adds to each row of `grad` flagged in `rows` the part of the uniform gradient `c` that
+/// Adds to each row i of `grad` with `rows(i)` the part of the uniform gradient `c` that
 /// the row's weights miss: c − Σ_j g_ij ((x_j − x_i)·c). The row then computes
 /// Σ_j g_ij (φ_j − φ_i) of φ − c·x plus the exact gradient c of c·x — exact for any field that
 /// differs from c·x by a constant, whatever the support. With c = ρ₀ g this makes hydrostatic
@@ -1030,12 +1027,12 @@ impl<const D: usize> Isph<D> {
 fn hydrostatic_completion<const D: usize>(
     graph: &NeighbourGraph<D>,
     weights: &[SVector<f64, D>],
-    rows: &[bool],
+    rows: impl Fn(usize) -> bool + Sync,
     c: SVector<f64, D>,
     mut grad: Vec<SVector<f64, D>>,
 ) -> Vec<SVector<f64, D>> {
     grad.par_iter_mut().enumerate().for_each(|(i, g)| {
-        if !rows[i] {
+        if !rows(i) {
             return;
         }
         let seen = weights[graph.pair_range(i)]
