@@ -361,6 +361,38 @@ impl<const D: usize> Isph<D> {
         self.wall_normal[i] = normal;
     }
 
+    /// Removes the particles with `keep[i]` false (with their per-particle solver state: wall
+    /// normal and distance, reference density, surface flags, body force), keeping the order
+    /// of the others, and rebuilds the neighbour graph; the next step rebuilds the PPE's AMG
+    /// hierarchy. Used for fluid squeezed out of a closing gap between a body and a wall
+    /// ([`crate::rigid::FluidBodies`]).
+    pub fn remove_particles(&mut self, keep: &[bool]) -> Result<()> {
+        if keep.len() != self.particles.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} keep flags for {} particles",
+                    keep.len(),
+                    self.particles.len()
+                ),
+                "one flag per particle",
+            ));
+        }
+        use crate::scene::retain_flagged as filter;
+        self.particles.retain(keep);
+        filter(&mut self.wall_normal, keep);
+        filter(&mut self.reference_density, keep);
+        filter(&mut self.surface, keep);
+        filter(&mut self.band, keep);
+        filter(&mut self.wall_distance, keep);
+        filter(&mut self.body_force, keep);
+        self.amg = None;
+        self.pending_amg = None;
+        self.matrix = CsrMatrix::with_columns(0);
+        self.search
+            .rebuild(&self.particles.position, &mut self.graph)?;
+        Ok(())
+    }
+
     /// The force of the fluid on each body particle (wall particles with a body id; zero for
     /// the others) in the last step, by action and reaction from the symmetric SPH pair forces
     /// (NOTES §4.3): f_a = Σ_i [V_i V_a (p_i + p_a) ∇_i W_ia − m_i ν c_ia (ũ_a − u_i)], the
@@ -740,7 +772,7 @@ impl<const D: usize> Isph<D> {
             graph.par_map_rows(&ops.gradient.weights, |i, nb, w| {
                 let disp = graph.displacements_of(i);
                 let body_normal = is_fluid[i]
-                    .then(|| mean_body_normal(graph, kernel, &p.body, wn, i))
+                    .then(|| mean_body_normal(graph, kernel, &p.body, wn, &p.velocity, i))
                     .flatten();
                 nb.iter()
                     .zip(w)
@@ -754,12 +786,12 @@ impl<const D: usize> Isph<D> {
                             // height there and sank along the wall).
                             // On a body: one normal for all of i's body neighbours (see
                             // `mean_body_normal`).
-                            let nj = match body_normal {
-                                Some(n) if p.body[j] != NO_BODY => n,
-                                _ => wn[j],
+                            let (nj, uj) = match body_normal {
+                                Some(nu) if p.body[j] != NO_BODY => nu,
+                                _ => (wn[j], p.velocity[j]),
                             };
                             let dn = d.dot(&nj);
-                            let approach = (u_star[i] - p.velocity[j]).dot(&nj);
+                            let approach = (u_star[i] - uj).dot(&nj);
                             pressure[i]
                                 + rho0 / dt * approach * dn
                                 + rho0 * opts.gravity.dot(&(d - nj * dn))
@@ -1046,30 +1078,40 @@ fn hydrostatic_completion<const D: usize>(
     grad
 }
 
-/// The kernel-weighted mean normal n̄_i = Σ_b W_ib n_b/|Σ_b W_ib n_b| of fluid particle i's
-/// rigid-body neighbours b (`None` without any). The corrector's pairwise wall pressure on a
-/// body uses it for all of them: with each body particle's own normal, a fluid particle moving
-/// along a curved body surface saw its velocity approach the normals ahead of it and leave those
-/// behind, and the Neumann term ρ₀/Δt ((u*_i − U_b)·n_b)((x_b − x_i)·n_b) pushed it on along the
-/// surface with a force ∝ 1/Δt: at a cylinder's water entry the splash ran over the top of the
-/// body and the run blew up within 0.05 s. With one normal the imposed pressure varies only
-/// along n̄_i (the Neumann condition for i's own normal velocity) and the entry runs through.
+/// The kernel-weighted mean normal n̄_i = Σ_b W_ib n_b/|Σ_b W_ib n_b| and mean velocity
+/// Ū_i = Σ_b W_ib U_b/Σ_b W_ib of fluid particle i's rigid-body neighbours b (`None` without
+/// any). The corrector's pairwise wall pressure on a body uses them for all of them, so that
+/// the pressure it imposes, p_i + ρ₀/Δt ((u*_i − Ū_i)·n̄_i)((x_b − x_i)·n̄_i), varies only
+/// along n̄_i: it is the Neumann condition for i's own normal velocity, and pushes i along
+/// nothing else. With each body particle's own normal, a fluid particle moving along a curved
+/// body surface saw its velocity approach the normals ahead of it and leave those behind and
+/// was pushed on along the surface with a force ∝ 1/Δt (at a cylinder's water entry the splash
+/// ran over the top of the body and the run blew up within 0.05 s). With each body particle's
+/// own velocity, the normal velocity of a rotating face, ω s at a distance s along it, pushed
+/// the fluid beside it along the face in the sense of the rotation, again ∝ 1/Δt; the body felt
+/// no reaction, and the water set spinning drove it on: a submerged square released at 5 rad/s
+/// spun up to 10 rad/s in 0.19 s, an L-shape falling into water spun until the run blew up.
 fn mean_body_normal<const D: usize>(
     graph: &NeighbourGraph<D>,
     kernel: &Kernel,
     body: &[u32],
     normal: &[SVector<f64, D>],
+    velocity: &[SVector<f64, D>],
     i: usize,
-) -> Option<SVector<f64, D>> {
+) -> Option<(SVector<f64, D>, SVector<f64, D>)> {
     let mut sum = SVector::<f64, D>::zeros();
+    let (mut sw, mut su) = (0.0, SVector::<f64, D>::zeros());
     for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
         let j = j as usize;
         if body[j] != NO_BODY {
-            sum += normal[j] * kernel.w(d.norm());
+            let w = kernel.w(d.norm());
+            sum += normal[j] * w;
+            sw += w;
+            su += velocity[j] * w;
         }
     }
     let len = sum.norm();
-    (len > 0.0).then(|| sum / len)
+    (len > 0.0 && sw > 0.0).then(|| (sum / len, su / sw))
 }
 
 /// Shepard average Σ_f W_if v_f / Σ_f W_if of `v` over particle i's fluid neighbours; `None`

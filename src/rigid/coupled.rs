@@ -12,6 +12,13 @@
 //! (M + m̃_a) (Vⁿ⁺¹ − Vⁿ)/Δt = F_fluid + M g + m̃_a (Vⁿ − Vⁿ⁻¹)/Δt, which has the same steady
 //! acceleration as M a = F + M g but damps the one-step-late feedback (amplification
 //! (m̃_a − m_a)/(M + m̃_a) instead of −m_a/M).
+//!
+//! A body settling on a wall or on another body squeezes out the water between them. The last
+//! layer of fluid particles cannot drain at the particle scale: the PPE asks it to leave
+//! sideways at a speed ∝ 1/gap, and its pressure and the force on the body grow without bound
+//! (a square landing flat on the floor at D/Δx = 20 was thrown back up at 20 m/s). The contacts
+//! therefore keep one particle layer of water, [`RigidSystem::film`] = Δx, between the surfaces:
+//! a body resting on the floor stands Δx higher than a dry one.
 
 use super::body::{lift, lower};
 use super::system::{RigidReport, RigidSystem};
@@ -51,6 +58,7 @@ impl<const D: usize> FluidBodies<D> {
     /// Couples `bodies` with the fluid and wall particles `particles` (with `wall_normals`, one
     /// per particle, zero for fluid). Each body contributes its particles no deeper than the
     /// kernel support below its surface (all the fluid sees) as wall particles of mass ρ₀Δx^D.
+    /// The bodies' contact film is set to Δx unless already set (see the module notes).
     /// `added_mass[b]` is the added-mass estimate of body b (0 for none; the displaced fluid
     /// mass is a good one for bluff bodies).
     pub fn new(
@@ -58,7 +66,7 @@ impl<const D: usize> FluidBodies<D> {
         wall_normals: Vec<SVector<f64, D>>,
         kernel: Kernel,
         options: IsphOptions<D>,
-        bodies: RigidSystem<D>,
+        mut bodies: RigidSystem<D>,
         added_mass: Vec<f64>,
     ) -> Result<Self> {
         if wall_normals.len() != particles.len() || added_mass.len() != bodies.bodies.len() {
@@ -74,6 +82,9 @@ impl<const D: usize> FluidBodies<D> {
             ));
         }
         let dx = bodies.spacing;
+        if bodies.film == 0.0 {
+            bodies.film = dx;
+        }
         let volume = dx.powi(D as i32);
         let depth = kernel.support_radius() + 0.5 * dx;
         let mut normals = wall_normals;

@@ -105,6 +105,11 @@ pub struct RigidSystem<const D: usize> {
     pub gravity: SVector<f64, D>,
     /// Particle spacing Δx of the bodies: the contact diameter.
     pub spacing: f64,
+    /// Extra gap kept between surfaces in contact (m): 0 for dry contact. In water, Δx: one
+    /// layer of fluid particles stays between a body and what it rests on, instead of a film
+    /// thinner than a particle that the PPE would have to squeeze out at a speed ∝ 1/gap
+    /// ([`crate::rigid::FluidBodies`]).
+    pub film: f64,
     /// ETI settings.
     pub eti: EtiOptions,
     /// Largest displacement of a body point per sub-step, in units of Δx (NOTES §4.6: 0.1).
@@ -122,6 +127,7 @@ impl<const D: usize> RigidSystem<D> {
             laws: ContactTable::uniform(0.5, 0.0),
             gravity,
             spacing,
+            film: 0.0,
             eti: EtiOptions::default(),
             max_substep_motion: 0.1,
             time: 0.0,
@@ -162,7 +168,7 @@ impl<const D: usize> RigidSystem<D> {
             for wall in &self.walls {
                 let law = self.laws.law(wall.material, b.material);
                 for (x, u) in &world[bi] {
-                    let gap = (x - wall.point).dot(&wall.normal) - 0.5 * dx;
+                    let gap = (x - wall.point).dot(&wall.normal) - 0.5 * dx - self.film;
                     if gap + dt * u.dot(&wall.normal).min(0.0) < 0.0 {
                         out.push(Contact {
                             a: None,
@@ -185,6 +191,7 @@ impl<const D: usize> RigidSystem<D> {
                     .map(|p| p.offset.norm())
                     .fold(0.0, f64::max)
                     + dx
+                    + self.film
             })
             .collect();
         for ai in 0..self.bodies.len() {
@@ -202,11 +209,12 @@ impl<const D: usize> RigidSystem<D> {
                     for (xb, ub) in &world[bi] {
                         let d = xb - xa;
                         let r = d.norm();
-                        if r >= dx + rel || r == 0.0 {
+                        let reach = dx + self.film;
+                        if r >= reach + rel || r == 0.0 {
                             continue;
                         }
                         let n = d / r;
-                        if r - dx + dt * (ub - ua).dot(&n).min(0.0) < 0.0 {
+                        if r - reach + dt * (ub - ua).dot(&n).min(0.0) < 0.0 {
                             out.push(Contact {
                                 a: Some(ai),
                                 b: bi,

@@ -45,6 +45,12 @@ pub struct Particles<const D: usize> {
     pub id: Vec<u64>,
 }
 
+/// Keeps the entries `v[i]` with `keep[i]` true, in their order (`keep` has one flag per entry).
+pub fn retain_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut k = keep.iter();
+    v.retain(|_| *k.next().expect("one flag per entry"));
+}
+
 /// The body index of a particle that belongs to no body.
 pub const NO_BODY: u32 = u32::MAX;
 
@@ -112,6 +118,22 @@ impl<const D: usize> Particles<D> {
         self.position.is_empty()
     }
 
+    /// Keeps the particles with `keep[i]` true, in their order, and drops the others (every
+    /// field alike; ids are kept, so they stay stable).
+    pub fn retain(&mut self, keep: &[bool]) {
+        assert_eq!(keep.len(), self.len(), "one keep flag per particle");
+        retain_flagged(&mut self.position, keep);
+        retain_flagged(&mut self.velocity, keep);
+        retain_flagged(&mut self.pressure, keep);
+        retain_flagged(&mut self.density, keep);
+        retain_flagged(&mut self.volume, keep);
+        retain_flagged(&mut self.mass, keep);
+        retain_flagged(&mut self.kind, keep);
+        retain_flagged(&mut self.material, keep);
+        retain_flagged(&mut self.body, keep);
+        retain_flagged(&mut self.id, keep);
+    }
+
     /// The fluid particle with the largest |u| (the last of equals); `None` without fluid.
     pub fn fastest_fluid(&self) -> Option<usize> {
         (0..self.len())
@@ -155,5 +177,25 @@ mod tests {
         }
         assert!((p.mass[1] - 2.0).abs() < 1e-12);
         assert_eq!(p.id, vec![0, 1]);
+    }
+
+    #[test]
+    fn retain_drops_the_same_entry_of_every_field_and_keeps_ids() {
+        let mut p = Particles::<2>::new();
+        for k in 0..4 {
+            p.push(
+                SVector::from([k as f64, 0.0]),
+                ParticleKind::Fluid,
+                1.0,
+                1.0,
+            );
+            p.pressure[k] = 10.0 * k as f64;
+        }
+        p.retain(&[true, false, true, false]);
+        assert_eq!(p.len(), 2);
+        assert_eq!(p.id, vec![0, 2]);
+        assert_eq!(p.pressure, vec![0.0, 20.0]);
+        assert_eq!(p.position[1][0], 2.0);
+        assert_eq!(p.body.len(), 2);
     }
 }
