@@ -3,7 +3,7 @@
 Usage: python3 read_vtp.py RUN_DIR. Parses the .pvd, then its last .vtp frame, and prints one
 JSON object: the frame count, the point count, each point-data array's name, type, component
 count and tuple count, and the raw 64-bit patterns of the points, velocity and pressure (so a
-test can compare them bit for bit), the kind and id values (and a solid frame's clamped flags and
+test can compare them bit for bit), the kind, id and body values (and a solid frame's clamped flags and
 displacements).
 """
 import base64, glob, json, os, struct, sys
@@ -44,7 +44,7 @@ def main(run_dir):
                                         "tuples": len(v) // comps}
         if a.get("Name") in ("velocity", "pressure"):
             out[a.get("Name") + "_bits"] = bits(body)
-        if a.get("Name") in ("kind", "id", "clamped", "displacement"):
+        if a.get("Name") in ("kind", "id", "body", "clamped", "displacement"):
             out[a.get("Name")] = v
     pts, body = values(piece.find("Points").find("DataArray"), header)
     out["points_bits"] = bits(body)

@@ -11,7 +11,8 @@ pub mod templates;
 pub mod validate;
 
 pub use model::{
-    Case, FreeSurfaceDetection, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec, ShapeSpec,
+    BodyMotion, BodySpec, Case, ContactSpec, FreeSurfaceDetection, ProbeQuantity, ProbeSpec,
+    RegionKind, RegionSpec, ShapeSpec,
 };
 pub use scene::{
     ParticleKindCount, RegionCount, Scene, build_scene, position_update_for, wall_pressure_for,

@@ -57,6 +57,80 @@ pub struct Case {
     pub platens: Vec<PlatenSpec>,
     /// TLSPH numerics (defaults when the case has no `[solid]`).
     pub solid_numerics: SolidNumerics,
+    /// Rigid bodies, in file order (none: a plain ISPH case).
+    pub bodies: Vec<BodySpec>,
+    /// The contact materials and laws of the bodies.
+    pub contact: ContactSpec,
+}
+
+/// How a rigid body moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyMotion {
+    /// Moved by the fluid, gravity and contacts.
+    Free,
+    /// Held in place (an obstacle that other bodies hit).
+    Fixed,
+}
+
+impl BodyMotion {
+    /// Every motion, in the order the case format lists them.
+    pub const ALL: [BodyMotion; 2] = [BodyMotion::Free, BodyMotion::Fixed];
+
+    /// The name in case files.
+    pub fn name(self) -> &'static str {
+        match self {
+            BodyMotion::Free => "free",
+            BodyMotion::Fixed => "fixed",
+        }
+    }
+}
+
+/// A `[[bodies]]` entry, validated.
+#[derive(Debug, Clone)]
+pub struct BodySpec {
+    /// Its name (unique; a `bodies.csv` value).
+    pub name: String,
+    /// Its key in the file, e.g. `bodies[1]`.
+    pub key: String,
+    /// The space it fills at t = 0, in world coordinates: a [`ShapeSpec::Box`],
+    /// [`ShapeSpec::Ball`] or counter-clockwise [`ShapeSpec::Polygon`] (an `l_shape` is
+    /// given as its polygon).
+    pub shape: ShapeSpec,
+    /// Density (kg/m³).
+    pub density: f64,
+    /// Free or fixed.
+    pub motion: BodyMotion,
+    /// Initial velocity of the centre of mass (m/s).
+    pub velocity: Vec<f64>,
+    /// Initial angular velocity (rad/s), three components ((0, 0, ω) in 2D).
+    pub angular_velocity: [f64; 3],
+    /// Index of its contact material in [`ContactSpec::materials`].
+    pub material: u16,
+}
+
+/// The contact materials and laws of a case with bodies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSpec {
+    /// Contact material names: `wall` (the `box_shell` walls) first, then the bodies' materials
+    /// in order of first use; a body's or plane's material is an index into this list.
+    pub materials: Vec<String>,
+    /// Restitution and friction per material pair.
+    pub laws: crate::rigid::ContactTable,
+}
+
+/// The contact material of the `box_shell` walls.
+pub const WALL_CONTACT_MATERIAL: &str = "wall";
+
+/// The contact material of a body that names none.
+pub const DEFAULT_BODY_MATERIAL: &str = "body";
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        ContactSpec {
+            materials: vec![WALL_CONTACT_MATERIAL.to_string()],
+            laws: crate::rigid::ContactTable::uniform(0.5, 0.3),
+        }
+    }
 }
 
 /// A `solid` region, validated: one TLSPH body.

@@ -9,6 +9,7 @@ use super::validate::Problem;
 use crate::fluid::IsphOptions;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourSearch;
+use crate::rigid::{Motion, Plane, RigidBody, RigidSystem, Shape};
 use crate::scene::{ParticleKind, Particles};
 use nalgebra::SVector;
 use std::collections::HashMap;
@@ -42,7 +43,34 @@ pub struct Scene<const D: usize> {
     pub options: IsphOptions<D>,
     /// The box particles must stay in (m).
     pub domain: (SVector<f64, D>, SVector<f64, D>),
+    /// The case's rigid bodies, when it has any ([`SceneBodies`]).
+    pub bodies: Option<SceneBodies<D>>,
 }
+
+/// The rigid bodies of a case, ready for [`crate::rigid::FluidBodies::new`] with the scene's
+/// particles (from which the fluid inside and next to the bodies is already removed).
+#[derive(Debug, Clone)]
+pub struct SceneBodies<const D: usize> {
+    /// The bodies, in file order (mass, centre and inertia from the exact shape and density,
+    /// initial velocities, contact materials), the contact planes of the closed faces of the
+    /// `box_shell` walls and the contact laws of the case.
+    pub system: RigidSystem<D>,
+    /// Added-mass estimate of each body: ρ₀ × its volume (kg; per metre in 2D).
+    pub added_mass: Vec<f64>,
+    /// Each body's name.
+    pub names: Vec<String>,
+    /// Each body's volume (m³; m² in 2D).
+    pub volumes: Vec<f64>,
+    /// Fluid particles removed from the regions because they were inside a body or within
+    /// [`BODY_CLEARANCE`] Δx of a body particle.
+    pub removed_fluid: usize,
+}
+
+/// Fluid particles closer than this many spacings to a body particle are removed.
+pub const BODY_CLEARANCE: f64 = 0.75;
+
+/// Fewest particles a body must have across each axis.
+pub const MIN_BODY_PARTICLES_ACROSS: usize = 3;
 
 fn vec_d<const D: usize>(v: &[f64]) -> SVector<f64, D> {
     SVector::from_fn(|k, _| v[k])
@@ -159,6 +187,7 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
     let mut particles = Particles::<D>::new();
     let mut normals: Vec<SVector<f64, D>> = Vec::new();
     let mut has_normal: Vec<bool> = Vec::new();
+    let mut region_of: Vec<usize> = Vec::new();
     let mut counts = Vec::new();
     let volume = dx.powi(D as i32);
     let rho0 = case.fluid.density;
@@ -200,6 +229,7 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
             };
             has_normal.push(n.is_some() || kind == ParticleKind::Fluid);
             normals.push(n.map_or(SVector::zeros(), |n| vec_d(&n)));
+            region_of.push(ri);
             owner.insert(c, ri);
             made += 1;
         }
@@ -234,19 +264,60 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
             particles: made,
         });
     }
+    let mut bodies = if case.bodies.is_empty() {
+        None
+    } else {
+        make_bodies::<D>(case, &lattice, &particles, &mut problems)
+    };
+    if let Some(b) = &mut bodies {
+        let removed = remove_fluid_near_bodies(
+            &mut particles,
+            &mut normals,
+            &mut has_normal,
+            &mut region_of,
+            &b.system,
+            case,
+            &lattice,
+        );
+        for (ri, n) in removed.iter().enumerate() {
+            counts[ri].particles -= n;
+        }
+        b.removed_fluid = removed.iter().sum();
+    }
     let margin = kernel.support_radius();
+    let body_points: Vec<SVector<f64, D>> = bodies
+        .iter()
+        .flat_map(|b| &b.system.bodies)
+        .flat_map(|b| (0..b.particles.len()).map(move |a| b.particle_position(a)))
+        .collect();
     let domain = match &case.domain {
         Some((l, u)) => (vec_d::<D>(l), vec_d::<D>(u)),
         None => {
             let mut lo = SVector::<f64, D>::repeat(f64::INFINITY);
             let mut hi = SVector::<f64, D>::repeat(f64::NEG_INFINITY);
-            for x in &particles.position {
+            for x in particles.position.iter().chain(&body_points) {
                 lo = lo.inf(x);
                 hi = hi.sup(x);
             }
             (lo.add_scalar(-margin), hi.add_scalar(margin))
         }
     };
+    if case.domain.is_some() {
+        for (bi, b) in bodies.iter().flat_map(|b| &b.system.bodies).enumerate() {
+            if let Some(a) =
+                (0..b.particles.len()).find(|&a| !inside(&b.particle_position(a), &domain))
+            {
+                problems.push(Problem {
+                    key: format!("{}.shape", case.bodies[bi].key),
+                    message: format!(
+                        "body `{}` reaches outside [domain.lower, domain.upper] (its particle at {:?}): expected a body inside the domain",
+                        case.bodies[bi].name,
+                        b.particle_position(a).as_slice()
+                    ),
+                });
+            }
+        }
+    }
     if case.domain.is_some() {
         if let Some(i) = (0..particles.len()).find(|&i| !inside(&particles.position[i], &domain)) {
             problems.push(Problem {
@@ -304,6 +375,7 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
         kernel,
         options: case_options(case),
         domain,
+        bodies,
     })
 }
 
@@ -402,4 +474,338 @@ impl ParticleKindCount {
         let wall = p.kind.iter().filter(|&&k| k == ParticleKind::Wall).count();
         ParticleKindCount { fluid, wall }
     }
+}
+
+/// The rigid shape of a body's [`ShapeSpec`] and the world position of the origin of the
+/// shape's frame (the box centre, the ball centre; polygons are given in world coordinates).
+fn rigid_shape<const D: usize>(shape: &ShapeSpec) -> Option<(Shape<D>, SVector<f64, D>)> {
+    match shape {
+        ShapeSpec::Box { lower, upper } => {
+            let (lo, hi) = (vec_d::<D>(lower), vec_d::<D>(upper));
+            Some((Shape::Box { size: hi - lo }, (lo + hi) * 0.5))
+        }
+        ShapeSpec::Ball { center, radius } => {
+            Some((Shape::Ball { radius: *radius }, vec_d(center)))
+        }
+        ShapeSpec::Polygon { vertices } if D == 2 => Some((
+            Shape::Polygon {
+                vertices: vertices
+                    .iter()
+                    .map(|v| nalgebra::Vector2::new(v[0], v[1]))
+                    .collect(),
+            },
+            SVector::zeros(),
+        )),
+        _ => None,
+    }
+}
+
+/// The contact planes of the case's walls: one per closed face of each `box_shell` wall
+/// region, through the face, its normal into the box, of contact material 0 (`wall`).
+pub fn contact_planes<const D: usize>(case: &Case) -> Vec<Plane<D>> {
+    let mut planes = Vec::new();
+    for r in case.regions.iter().filter(|r| r.kind == RegionKind::Wall) {
+        let ShapeSpec::BoxShell {
+            lower, upper, open, ..
+        } = &r.shape
+        else {
+            continue;
+        };
+        for k in 0..D {
+            for up in [false, true] {
+                if *open == Some((k, up)) {
+                    continue;
+                }
+                let mut point = vec_d::<D>(lower);
+                let mut normal = SVector::<f64, D>::zeros();
+                if up {
+                    point[k] = upper[k];
+                    normal[k] = -1.0;
+                } else {
+                    normal[k] = 1.0;
+                }
+                planes.push(Plane {
+                    point,
+                    normal,
+                    material: 0,
+                });
+            }
+        }
+    }
+    planes
+}
+
+/// The case's rigid bodies on the lattice spacing, with their contact planes and laws; every
+/// problem pushed to `problems` (and `None` then): a body smaller than the spacing or fewer
+/// than [`MIN_BODY_PARTICLES_ACROSS`] particles across, bodies that overlap, a body that cuts
+/// into a wall (a closed `box_shell` face, or a wall particle inside it or within Δx/2 of one
+/// of its particles). `particles` holds the regions' particles.
+fn make_bodies<const D: usize>(
+    case: &Case,
+    lattice: &Lattice,
+    particles: &Particles<D>,
+    problems: &mut Vec<Problem>,
+) -> Option<SceneBodies<D>> {
+    let dx = case.spacing;
+    let rho0 = case.fluid.density;
+    let before = problems.len();
+    let mut bodies: Vec<RigidBody<D>> = Vec::new();
+    let mut volumes = Vec::new();
+    let mut specs = Vec::new();
+    for spec in &case.bodies {
+        let key = format!("{}.shape", spec.key);
+        let Some((shape, origin)) = rigid_shape::<D>(&spec.shape) else {
+            problems.push(Problem {
+                key,
+                message: format!("is not a body shape in {D}D"),
+            });
+            continue;
+        };
+        let props = shape.mass_properties(spec.density);
+        let made = shape
+            .validate()
+            .and_then(|_| shape.particles(dx, &props.centre, f64::INFINITY));
+        let body_particles = match made {
+            Ok(p) => p,
+            Err(e) => {
+                problems.push(Problem {
+                    key,
+                    message: format!("body `{}`: {e}", spec.name),
+                });
+                continue;
+            }
+        };
+        let across: Vec<usize> = (0..D)
+            .map(|k| {
+                let (lo, hi) = body_particles
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        (lo.min(p.offset[k]), hi.max(p.offset[k]))
+                    });
+                ((hi - lo) / dx).round() as usize + 1
+            })
+            .collect();
+        if let Some(k) = (0..D).find(|&k| across[k] < MIN_BODY_PARTICLES_ACROSS) {
+            problems.push(Problem {
+                key: "simulation.spacing".into(),
+                message: format!(
+                    "{dx} m is too coarse for {} (`{}`): {} particle(s) across axis {k}; expected at least {MIN_BODY_PARTICLES_ACROSS}",
+                    spec.key, spec.name, across[k]
+                ),
+            });
+            continue;
+        }
+        let motion = match spec.motion {
+            super::model::BodyMotion::Free => Motion::Free,
+            super::model::BodyMotion::Fixed => Motion::Fixed,
+        };
+        let mut body = RigidBody::new(&props, body_particles, origin + props.centre, motion);
+        body.velocity = vec_d(&spec.velocity);
+        body.angular_velocity = nalgebra::Vector3::from(spec.angular_velocity);
+        body.material = spec.material;
+        volumes.push(props.mass / spec.density);
+        bodies.push(body);
+        specs.push(spec);
+    }
+    if problems.len() > before {
+        return None;
+    }
+    let world: Vec<Vec<SVector<f64, D>>> = bodies
+        .iter()
+        .map(|b| {
+            (0..b.particles.len())
+                .map(|a| b.particle_position(a))
+                .collect()
+        })
+        .collect();
+    let inside_body = |bi: usize, x: &SVector<f64, D>| {
+        super::shapes::contains(&specs[bi].shape, x.as_slice(), lattice)
+    };
+    // Body against body: a particle of one inside the other's exact shape.
+    for bi in 0..bodies.len() {
+        for ai in 0..bi {
+            let hit = world[bi]
+                .iter()
+                .find(|x| inside_body(ai, x))
+                .or_else(|| world[ai].iter().find(|x| inside_body(bi, x)));
+            if let Some(x) = hit {
+                problems.push(Problem {
+                    key: format!("{}.shape", specs[bi].key),
+                    message: format!(
+                        "body `{}` overlaps {} (`{}`) at {:?}: expected bodies that do not overlap (touching is allowed)",
+                        specs[bi].name,
+                        specs[ai].key,
+                        specs[ai].name,
+                        x.as_slice()
+                    ),
+                });
+            }
+        }
+    }
+    // Body against walls: across a closed box_shell face, or near wall particles.
+    let walls: Vec<usize> = (0..particles.len())
+        .filter(|&i| particles.kind[i] == ParticleKind::Wall)
+        .collect();
+    for (bi, spec) in specs.iter().enumerate() {
+        let (lo, hi) = bounding_box(&spec.shape, lattice);
+        let mut reported = false;
+        for r in case.regions.iter().filter(|r| r.kind == RegionKind::Wall) {
+            let ShapeSpec::BoxShell {
+                lower,
+                upper,
+                layers,
+                open,
+            } = &r.shape
+            else {
+                continue;
+            };
+            let t = shell_layers(*layers, lattice) as f64 * dx;
+            let tol = 1e-9 * dx;
+            for k in 0..D {
+                for up in [false, true] {
+                    if *open == Some((k, up)) || reported {
+                        continue;
+                    }
+                    // The wall slab behind this face, and whether the body's box enters it.
+                    let enters = (0..D).all(|j| {
+                        let (a, b) = if j == k {
+                            if up {
+                                (upper[k] + tol, upper[k] + t)
+                            } else {
+                                (lower[k] - t, lower[k] - tol)
+                            }
+                        } else {
+                            (lower[j] - t, upper[j] + t)
+                        };
+                        hi[j] > a && lo[j] < b
+                    });
+                    if enters {
+                        problems.push(Problem {
+                            key: format!("{}.shape", spec.key),
+                            message: format!(
+                                "body `{}` (from {lo:?} to {hi:?}) cuts into the wall {} (`{}`) at its {}{} face: expected a body inside the box_shell, touching its walls at most",
+                                spec.name,
+                                r.key,
+                                r.name,
+                                ["x", "y", "z"][k],
+                                if up { "+" } else { "-" }
+                            ),
+                        });
+                        reported = true;
+                    }
+                }
+            }
+        }
+        if reported {
+            continue;
+        }
+        let near = walls.iter().find(|&&w| {
+            let y = &particles.position[w];
+            inside_body(bi, y) || world[bi].iter().any(|x| (x - y).norm() < 0.5 * dx)
+        });
+        if let Some(&w) = near {
+            let r = case
+                .regions
+                .iter()
+                .filter(|r| r.kind == RegionKind::Wall)
+                .find(|r| {
+                    super::shapes::contains(&r.shape, particles.position[w].as_slice(), lattice)
+                });
+            problems.push(Problem {
+                key: format!("{}.shape", spec.key),
+                message: format!(
+                    "body `{}` overlaps the wall particle at {:?}{}: expected a body clear of the walls",
+                    spec.name,
+                    particles.position[w].as_slice(),
+                    r.map(|r| format!(" of {} (`{}`)", r.key, r.name))
+                        .unwrap_or_default()
+                ),
+            });
+        }
+    }
+    if problems.len() > before {
+        return None;
+    }
+    let added_mass = volumes.iter().map(|v| rho0 * v).collect();
+    let mut system = RigidSystem::new(bodies, dx, vec_d(&case.gravity));
+    system.walls = contact_planes(case);
+    system.laws = case.contact.laws.clone();
+    Some(SceneBodies {
+        system,
+        added_mass,
+        names: specs.iter().map(|s| s.name.clone()).collect(),
+        volumes,
+        removed_fluid: 0,
+    })
+}
+
+/// Removes the fluid particles inside a body or within [`BODY_CLEARANCE`] Δx of one of its
+/// particles (the per-particle arrays with them); returns the number removed per region.
+fn remove_fluid_near_bodies<const D: usize>(
+    particles: &mut Particles<D>,
+    normals: &mut Vec<SVector<f64, D>>,
+    has_normal: &mut Vec<bool>,
+    region_of: &mut Vec<usize>,
+    system: &RigidSystem<D>,
+    case: &Case,
+    lattice: &Lattice,
+) -> Vec<usize> {
+    let dx = case.spacing;
+    let reach = BODY_CLEARANCE * dx;
+    // Per body: its particles' bounding box widened by Δx, and its particles.
+    type Near<const D: usize> = (SVector<f64, D>, SVector<f64, D>, Vec<SVector<f64, D>>);
+    let boxes: Vec<Near<D>> = system
+        .bodies
+        .iter()
+        .map(|b| {
+            let pts: Vec<SVector<f64, D>> = (0..b.particles.len())
+                .map(|a| b.particle_position(a))
+                .collect();
+            let mut lo = SVector::<f64, D>::repeat(f64::INFINITY);
+            let mut hi = SVector::<f64, D>::repeat(f64::NEG_INFINITY);
+            for x in &pts {
+                lo = lo.inf(x);
+                hi = hi.sup(x);
+            }
+            (lo.add_scalar(-dx), hi.add_scalar(dx), pts)
+        })
+        .collect();
+    let remove = |i: usize| {
+        if particles.kind[i] != ParticleKind::Fluid {
+            return false;
+        }
+        let x = &particles.position[i];
+        boxes.iter().zip(&case.bodies).any(|((lo, hi, pts), spec)| {
+            inside(x, &(*lo, *hi))
+                && (super::shapes::contains(&spec.shape, x.as_slice(), lattice)
+                    || pts.iter().any(|y| (x - y).norm() < reach))
+        })
+    };
+    let keep: Vec<bool> = (0..particles.len()).map(|i| !remove(i)).collect();
+    let mut removed = vec![0; case.regions.len()];
+    let mut kept = Particles::<D>::new();
+    let (mut n2, mut h2, mut r2) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..particles.len() {
+        if !keep[i] {
+            removed[region_of[i]] += 1;
+            continue;
+        }
+        let k = kept.push(
+            particles.position[i],
+            particles.kind[i],
+            particles.volume[i],
+            particles.density[i],
+        );
+        kept.velocity[k] = particles.velocity[i];
+        kept.mass[k] = particles.mass[i];
+        kept.material[k] = particles.material[i];
+        n2.push(normals[i]);
+        h2.push(has_normal[i]);
+        r2.push(region_of[i]);
+    }
+    *particles = kept;
+    *normals = n2;
+    *has_normal = h2;
+    *region_of = r2;
+    removed
 }

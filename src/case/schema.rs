@@ -31,6 +31,69 @@ pub struct CaseFile {
     /// `[[platens]]`: rigid planes that load the solids (solid cases only).
     #[serde(default)]
     pub platens: Vec<PlatenTable>,
+    /// `[[bodies]]`: rigid bodies moved by the fluid, gravity and their contacts.
+    #[serde(default)]
+    pub bodies: Vec<BodyTable>,
+    /// `[contact]`: restitution and friction of the bodies' contacts.
+    pub contact: Option<ContactSection>,
+}
+
+/// `[[bodies]]`: one rigid body ([`crate::rigid::RigidBody`]), resolved by particles that are
+/// moving wall particles of the fluid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyTable {
+    /// Name in messages and in `bodies.csv`, unique (default `body N`).
+    pub name: Option<String>,
+    /// The space the body fills at t = 0: `box`, `circle`/`sphere`, `polygon` or `l_shape`.
+    pub shape: Shape,
+    /// Density (kg/m³), > 0: with the exact shape it gives mass, centre and inertia.
+    pub density: f64,
+    /// `free` (moved by fluid, gravity and contacts; the default) or `fixed`.
+    pub motion: Option<String>,
+    /// Initial velocity of the centre of mass (m/s) (default zero).
+    pub velocity: Option<Vec<f64>>,
+    /// Initial angular velocity (rad/s): a number (about z) in 2D, three components in 3D
+    /// (default zero).
+    pub angular_velocity: Option<AngularVelocity>,
+    /// Contact material name, for `[[contact.pairs]]` (default `body`).
+    pub material: Option<String>,
+}
+
+/// An angular velocity: one number (2D, about z) or a vector (3D).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum AngularVelocity {
+    /// ω about z (rad/s).
+    Scalar(f64),
+    /// Components (rad/s).
+    Vector(Vec<f64>),
+}
+
+/// `[contact]`: the contact laws of the bodies (Stronge's energetic restitution, Coulomb
+/// friction), a default and overrides per pair of contact materials.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSection {
+    /// Restitution e in [0, 1] of pairs not listed (default 0.5).
+    pub restitution: Option<f64>,
+    /// Friction coefficient μ ≥ 0 of pairs not listed (default 0.3).
+    pub friction: Option<f64>,
+    /// `[[contact.pairs]]`: laws of particular material pairs.
+    #[serde(default)]
+    pub pairs: Vec<ContactPair>,
+}
+
+/// `[[contact.pairs]]`: the contact law of one (unordered) pair of contact materials.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactPair {
+    /// The two material names (`wall` for the tank walls; a material may pair with itself).
+    pub materials: Vec<String>,
+    /// Restitution e in [0, 1] (default: `contact.restitution`).
+    pub restitution: Option<f64>,
+    /// Friction μ ≥ 0 (default: `contact.friction`).
+    pub friction: Option<f64>,
 }
 
 /// `[solid]`: numerics of the TLSPH solids ([`crate::solid::SolidOptions`]).
@@ -206,12 +269,13 @@ pub struct Region {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Shape {
-    /// `box`, `circle`, `sphere`, `polygon`, `box_shell`, `union` or `difference`.
+    /// `box`, `circle`, `sphere`, `polygon`, `box_shell`, `union` or `difference` (bodies
+    /// also `l_shape`).
     #[serde(rename = "type")]
     pub kind: String,
-    /// Lower corner (m): `box`, `box_shell`.
+    /// Lower corner (m): `box`, `box_shell`, `l_shape`.
     pub lower: Option<Vec<f64>>,
-    /// Upper corner (m): `box`, `box_shell`.
+    /// Upper corner (m): `box`, `box_shell`, `l_shape`.
     pub upper: Option<Vec<f64>>,
     /// Centre (m): `circle`, `sphere`.
     pub center: Option<Vec<f64>>,
@@ -225,6 +289,8 @@ pub struct Shape {
     pub open: Option<String>,
     /// The shapes combined: `union` (all of them), `difference` (the first less the rest).
     pub shapes: Option<Vec<Shape>>,
+    /// Arm thickness (m): `l_shape` (bodies only).
+    pub thickness: Option<f64>,
 }
 
 /// `[[probes]]`.

@@ -3,11 +3,11 @@
 //! collected (not only the first), each naming its key path and what is allowed.
 
 use super::model::{
-    Case, FluidMaterial, FreeSurfaceDetection, ProbeQuantity, ProbeSpec, RegionKind, RegionSpec,
-    ShapeSpec, SolverSettings,
+    BodyMotion, BodySpec, Case, ContactSpec, FluidMaterial, FreeSurfaceDetection, ProbeQuantity,
+    ProbeSpec, RegionKind, RegionSpec, ShapeSpec, SolverSettings,
 };
 use super::parse::closest;
-use super::schema::{CaseFile, Shape};
+use super::schema::{AngularVelocity, CaseFile, Shape};
 use crate::fluid::Shifting;
 use crate::kernel::KernelKind;
 use crate::linalg::{KrylovOptions, Preconditioner};
@@ -580,6 +580,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
     }
     let platens = platen_specs(&mut c, &raw.platens, dim, spacing);
     let solid_numerics = solid_numerics(&mut c, raw.solid.as_ref());
+    let (bodies, contact) = body_specs(&mut c, raw, dim, solid_case);
 
     // [[probes]]
     let mut probes = Vec::new();
@@ -655,7 +656,371 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         solids,
         platens,
         solid_numerics,
+        bodies,
+        contact,
     })
+}
+
+/// Checks `[[bodies]]` and `[contact]`: unique CSV-safe names, a body shape (box, circle or
+/// sphere, polygon, l_shape), a positive density, a known motion (a fixed body has no initial
+/// velocity), vectors of the case's dimension, contact laws in range naming known materials;
+/// bodies only in a fluid case without periodic axes.
+fn body_specs(
+    c: &mut Checker,
+    raw: &CaseFile,
+    dim: usize,
+    solid_case: bool,
+) -> (Vec<BodySpec>, ContactSpec) {
+    use super::model::{DEFAULT_BODY_MATERIAL, WALL_CONTACT_MATERIAL};
+    use crate::rigid::{ContactLaw, ContactTable};
+    let mut contact = ContactSpec::default();
+    if raw.bodies.is_empty() {
+        if raw.contact.is_some() {
+            c.push(
+                "contact",
+                "holds the contact laws of rigid bodies: expected [[bodies]] with it",
+            );
+        }
+        return (Vec::new(), contact);
+    }
+    if solid_case {
+        c.push(
+            "bodies[0]",
+            "rigid bodies in a case with solid regions are not supported: expected a case of fluid and wall regions (bodies are coupled with the ISPH fluid only)",
+        );
+    }
+    if let Some(p) = raw.domain.periodic.as_ref().filter(|p| !p.is_empty()) {
+        c.push(
+            "bodies[0]",
+            format!(
+                "rigid bodies in a case with periodic axes ({}) are not supported: expected no domain.periodic with [[bodies]]",
+                p.join(", ")
+            ),
+        );
+    }
+    let mut bodies = Vec::new();
+    for (i, b) in raw.bodies.iter().enumerate() {
+        let key = format!("bodies[{i}]");
+        let name = b.name.clone().unwrap_or_else(|| format!("body {i}"));
+        if name.is_empty() || name.contains([',', '"', '\n']) {
+            c.push(
+                format!("{key}.name"),
+                "expected a non-empty name without commas or quotes (it is a bodies.csv value)",
+            );
+        }
+        if raw.bodies[..i]
+            .iter()
+            .enumerate()
+            .any(|(k, o)| o.name.clone().unwrap_or_else(|| format!("body {k}")) == name)
+        {
+            c.push(
+                format!("{key}.name"),
+                format!("`{name}` names an earlier body: expected unique names"),
+            );
+        }
+        let shape = body_shape(c, &b.shape, &format!("{key}.shape"), dim);
+        let density = c.number(
+            &format!("{key}.density"),
+            b.density,
+            b.density > 0.0,
+            "a positive density (kg/m³)",
+        );
+        let motion = c
+            .name(
+                &format!("{key}.motion"),
+                b.motion.as_deref().unwrap_or("free"),
+                &BodyMotion::ALL,
+                BodyMotion::name,
+            )
+            .unwrap_or(BodyMotion::Free);
+        let velocity = match &b.velocity {
+            Some(v) => c.vector(&format!("{key}.velocity"), v, dim, "m/s"),
+            None => vec![0.0; dim],
+        };
+        let akey = format!("{key}.angular_velocity");
+        let angular_velocity = match (&b.angular_velocity, dim) {
+            (None, _) => [0.0; 3],
+            (Some(AngularVelocity::Scalar(w)), 2) => [
+                0.0,
+                0.0,
+                c.number(&akey, *w, true, "a finite angular velocity about z (rad/s)"),
+            ],
+            (Some(AngularVelocity::Vector(v)), 2) if v.len() == 1 => [
+                0.0,
+                0.0,
+                c.number(
+                    &akey,
+                    v[0],
+                    true,
+                    "a finite angular velocity about z (rad/s)",
+                ),
+            ],
+            (Some(AngularVelocity::Vector(v)), 3) => {
+                let w = c.vector(&akey, v, 3, "rad/s");
+                [w[0], w[1], w[2]]
+            }
+            (Some(_), 2) => {
+                c.push(
+                    &akey,
+                    "expected one number in 2D: the angular velocity about z (rad/s)",
+                );
+                [0.0; 3]
+            }
+            (Some(_), _) => {
+                c.push(&akey, "expected three components in 3D (rad/s)");
+                [0.0; 3]
+            }
+        };
+        if motion == BodyMotion::Fixed
+            && (velocity.iter().any(|v| *v != 0.0) || angular_velocity.iter().any(|v| *v != 0.0))
+        {
+            c.push(
+                if b.velocity.is_some() { format!("{key}.velocity") } else { akey.clone() },
+                "a fixed body does not move: expected no (or zero) velocity and angular_velocity with motion = \"fixed\"",
+            );
+        }
+        let mname = b.material.as_deref().unwrap_or(DEFAULT_BODY_MATERIAL);
+        if mname.is_empty() {
+            c.push(
+                format!("{key}.material"),
+                "expected a non-empty contact material name",
+            );
+        }
+        let material = match contact.materials.iter().position(|m| m == mname) {
+            Some(k) => k,
+            None => {
+                contact.materials.push(mname.to_string());
+                contact.materials.len() - 1
+            }
+        };
+        if let Some(shape) = shape {
+            bodies.push(BodySpec {
+                name,
+                key,
+                shape,
+                density,
+                motion,
+                velocity,
+                angular_velocity,
+                material: material as u16,
+            });
+        }
+    }
+    // [contact]
+    let section = raw.contact.clone().unwrap_or_default();
+    let restitution = section.restitution.unwrap_or(0.5);
+    let restitution = c.number(
+        "contact.restitution",
+        restitution,
+        (0.0..=1.0).contains(&restitution),
+        "a restitution in [0, 1]",
+    );
+    let friction = section.friction.unwrap_or(0.3);
+    let friction = c.number(
+        "contact.friction",
+        friction,
+        friction >= 0.0,
+        "a friction coefficient ≥ 0",
+    );
+    let mut laws = ContactTable::uniform(restitution, friction);
+    for (i, p) in section.pairs.iter().enumerate() {
+        let key = format!("contact.pairs[{i}]");
+        if p.materials.len() != 2 {
+            c.push(
+                format!("{key}.materials"),
+                format!(
+                    "has {} names: expected two contact materials (e.g. [\"wood\", \"{WALL_CONTACT_MATERIAL}\"])",
+                    p.materials.len()
+                ),
+            );
+            continue;
+        }
+        let mut index = [0u16; 2];
+        let mut ok = true;
+        for (k, m) in p.materials.iter().enumerate() {
+            match contact.materials.iter().position(|n| n == m) {
+                Some(j) => index[k] = j as u16,
+                None => {
+                    let hint = closest(m, &contact.materials)
+                        .map(|s| format!("did you mean `{s}`? "))
+                        .unwrap_or_default();
+                    c.push(
+                        format!("{key}.materials[{k}]"),
+                        format!(
+                            "`{m}` is not a contact material of this case: {hint}expected one of {} (`{WALL_CONTACT_MATERIAL}` for the box_shell walls, the others from bodies[].material)",
+                            contact.materials.join(", ")
+                        ),
+                    );
+                    ok = false;
+                }
+            }
+        }
+        let e = p.restitution.unwrap_or(restitution);
+        let e = c.number(
+            &format!("{key}.restitution"),
+            e,
+            (0.0..=1.0).contains(&e),
+            "a restitution in [0, 1]",
+        );
+        let mu = p.friction.unwrap_or(friction);
+        let mu = c.number(
+            &format!("{key}.friction"),
+            mu,
+            mu >= 0.0,
+            "a friction coefficient ≥ 0",
+        );
+        let pair = (index[0], index[1]);
+        if ok
+            && laws
+                .pairs
+                .iter()
+                .any(|(q, _)| *q == pair || (q.1, q.0) == pair)
+        {
+            c.push(
+                format!("{key}.materials"),
+                format!(
+                    "{:?} is listed by an earlier pair: expected each pair once",
+                    p.materials
+                ),
+            );
+        } else if ok {
+            laws.pairs.push((
+                pair,
+                ContactLaw {
+                    restitution: e,
+                    friction: mu,
+                },
+            ));
+        }
+    }
+    contact.laws = laws;
+    (bodies, contact)
+}
+
+/// Checks a body's shape: `box`, `circle` (2D) / `sphere` (3D), `polygon` (2D, turned
+/// counter-clockwise) or `l_shape` (2D: `lower`, `upper`, `thickness`; the arms along +x and +y
+/// from the corner at `lower`), given as the [`ShapeSpec`] of its polygon.
+fn body_shape(c: &mut Checker, s: &Shape, key: &str, dim: usize) -> Option<ShapeSpec> {
+    const BODY_TYPES: [&str; 5] = ["box", "circle", "sphere", "polygon", "l_shape"];
+    match s.kind.as_str() {
+        "box" | "circle" | "sphere" | "polygon" => {
+            let spec = shape_spec(c, s, key, dim)?;
+            if let ShapeSpec::Polygon { vertices } = spec {
+                let area: f64 = (0..vertices.len())
+                    .map(|k| {
+                        let (a, b) = (vertices[k], vertices[(k + 1) % vertices.len()]);
+                        a[0] * b[1] - b[0] * a[1]
+                    })
+                    .sum::<f64>()
+                    * 0.5;
+                if area == 0.0 || !area.is_finite() {
+                    c.push(
+                        format!("{key}.vertices"),
+                        "enclose no area: expected a simple polygon with a positive area",
+                    );
+                    return None;
+                }
+                let mut vertices = vertices;
+                if area < 0.0 {
+                    vertices.reverse();
+                }
+                return Some(ShapeSpec::Polygon { vertices });
+            }
+            Some(spec)
+        }
+        "l_shape" => {
+            if dim != 2 {
+                c.push(
+                    format!("{key}.type"),
+                    "`l_shape` is a 2D shape: expected box or sphere for a body in 3D",
+                );
+                return None;
+            }
+            let mut ok = true;
+            for (k, present) in [
+                ("center", s.center.is_some()),
+                ("radius", s.radius.is_some()),
+                ("vertices", s.vertices.is_some()),
+                ("layers", s.layers.is_some()),
+                ("open", s.open.is_some()),
+                ("shapes", s.shapes.is_some()),
+            ] {
+                if present {
+                    c.push(
+                        format!("{key}.{k}"),
+                        "is not a key of an `l_shape`: expected `lower`, `upper`, `thickness`",
+                    );
+                    ok = false;
+                }
+            }
+            for (k, present) in [
+                ("lower", s.lower.is_some()),
+                ("upper", s.upper.is_some()),
+                ("thickness", s.thickness.is_some()),
+            ] {
+                if !present {
+                    c.push(format!("{key}.{k}"), "missing: an `l_shape` needs it");
+                    ok = false;
+                }
+            }
+            if !ok {
+                return None;
+            }
+            let lower = c.vector(&format!("{key}.lower"), s.lower.as_deref()?, 2, "m");
+            let upper = c.vector(&format!("{key}.upper"), s.upper.as_deref()?, 2, "m");
+            let (w, h) = (upper[0] - lower[0], upper[1] - lower[1]);
+            if !(w > 0.0 && h > 0.0) {
+                c.push(
+                    format!("{key}.upper"),
+                    format!(
+                        "{upper:?} is not allowed: expected to exceed lower {lower:?} on every axis"
+                    ),
+                );
+                return None;
+            }
+            let t = s.thickness?;
+            let t = c.number(
+                &format!("{key}.thickness"),
+                t,
+                t > 0.0 && t < w.min(h),
+                &format!(
+                    "an arm thickness in (0, {}) m (less than the width and height)",
+                    w.min(h)
+                ),
+            );
+            if !(t > 0.0 && t < w.min(h)) {
+                return None;
+            }
+            let (x, y) = (lower[0], lower[1]);
+            Some(ShapeSpec::Polygon {
+                vertices: vec![
+                    [x, y],
+                    [x + w, y],
+                    [x + w, y + t],
+                    [x + t, y + t],
+                    [x + t, y + h],
+                    [x, y + h],
+                ],
+            })
+        }
+        other => {
+            let hint = closest(other, &BODY_TYPES)
+                .map(|t| format!("did you mean `{t}`? "))
+                .unwrap_or_default();
+            c.push(
+                format!("{key}.type"),
+                format!(
+                    "`{other}` is not a body shape: {hint}expected {}",
+                    if dim == 2 {
+                        "box, circle, polygon or l_shape"
+                    } else {
+                        "box or sphere"
+                    }
+                ),
+            );
+            None
+        }
+    }
 }
 
 /// The solid-material keys given in `m`.
@@ -1031,6 +1396,7 @@ fn shape_spec(c: &mut Checker, s: &Shape, key: &str, dim: usize) -> Option<Shape
         ("layers", s.layers.is_some()),
         ("open", s.open.is_some()),
         ("shapes", s.shapes.is_some()),
+        ("thickness", s.thickness.is_some()),
     ];
     const TYPES: [&str; 7] = [
         "box",

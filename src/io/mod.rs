@@ -1,7 +1,8 @@
-//! Outputs: ParaView particle files (`.vtp` + `.pvd`), checkpoints, atomic writes, PNG plots.
+//! Outputs: ParaView particle files (`.vtp` + `.pvd`), `series.csv`, `bodies.csv`, checkpoints, atomic writes, PNG plots.
 
 pub mod atomic;
 pub mod base64;
+pub mod bodies;
 pub mod checkpoint;
 pub mod plot;
 pub mod render;

@@ -5,6 +5,16 @@ use crate::{Error, Result};
 use std::io::{BufRead, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// A CSV value: a whole number as an integer, any other value in the shortest scientific form
+/// that reads back to the same f64.
+pub fn format_value(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// A CSV time series being written.
 #[derive(Debug)]
 pub struct SeriesWriter {
@@ -76,11 +86,7 @@ impl SeriesWriter {
             if k > 0 {
                 line.push(',');
             }
-            if v.fract() == 0.0 && v.abs() < 1e15 {
-                line.push_str(&format!("{v}"));
-            } else {
-                line.push_str(&format!("{v:e}"));
-            }
+            line.push_str(&format_value(*v));
         }
         writeln!(self.out, "{line}").map_err(Self::io(&self.path))
     }

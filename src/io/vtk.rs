@@ -5,14 +5,27 @@
 
 use super::atomic::write_atomic;
 use super::base64::{decode, encode_into};
+use crate::scene::particles::NO_BODY;
 use crate::scene::{ParticleKind, Particles};
 use crate::{Error, Result};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The point-data arrays written for every particle. A free-surface run also writes the Int32
-/// array [`SURFACE_ARRAY`] (1 on the free-surface particles of the step, else 0).
-pub const POINT_ARRAYS: [&str; 6] = ["velocity", "pressure", "density", "mass", "kind", "id"];
+/// The point-data arrays written for every particle (`body`: the rigid-body index of a body
+/// particle, −1 for every other particle). A free-surface run also writes the Int32 array
+/// [`SURFACE_ARRAY`] (1 on the free-surface particles of the step, else 0).
+pub const POINT_ARRAYS: [&str; 7] = [
+    "velocity", "pressure", "density", "mass", "kind", "id", "body",
+];
+
+/// The `body` value of a particle: its body index, −1 for [`NO_BODY`].
+pub fn body_value(body: u32) -> i32 {
+    if body == NO_BODY {
+        -1
+    } else {
+        i32::try_from(body).unwrap_or(i32::MAX)
+    }
+}
 
 /// Appends one `DataArray` element: base64 of an 8-byte little-endian byte count followed by
 /// the little-endian values.
@@ -110,6 +123,12 @@ pub fn vtp_string<const D: usize>(
         .flat_map(|&i| (i as i64).to_le_bytes())
         .collect();
     data_array(&mut s, "Int64", "id", 1, &id);
+    let body: Vec<u8> = particles
+        .body
+        .iter()
+        .flat_map(|&b| body_value(b).to_le_bytes())
+        .collect();
+    data_array(&mut s, "Int32", "body", 1, &body);
     if let Some(flags) = surface {
         let f: Vec<u8> = flags
             .iter()
@@ -180,6 +199,8 @@ pub struct Frame {
     pub density: Vec<f64>,
     /// [`ParticleKind`] code per point.
     pub kind: Vec<i32>,
+    /// Rigid-body index per point, −1 for none (all −1 for a file without a `body` array).
+    pub body: Vec<i32>,
 }
 
 impl Frame {
@@ -239,10 +260,18 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
         .and_then(|r| r.split('<').next())
         .and_then(|t| t.trim().parse().ok())
         .ok_or_else(|| bad(path, "no TimeValue"))?;
-    let kind = array_bytes(path, &text, "kind")?
+    let kind: Vec<i32> = array_bytes(path, &text, "kind")?
         .chunks_exact(4)
         .map(|c| i32::from_le_bytes(c.try_into().expect("4 bytes")))
         .collect();
+    let body = if text.contains("Name=\"body\"") {
+        array_bytes(path, &text, "body")?
+            .chunks_exact(4)
+            .map(|c| i32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect()
+    } else {
+        vec![-1; kind.len()]
+    };
     let frame = Frame {
         time,
         points: vec3(f64s("Points")?),
@@ -250,6 +279,7 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
         pressure: f64s("pressure")?,
         density: f64s("density")?,
         kind,
+        body,
     };
     let n = frame.points.len();
     if [
@@ -257,6 +287,7 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
         frame.pressure.len(),
         frame.density.len(),
         frame.kind.len(),
+        frame.body.len(),
     ]
     .iter()
     .any(|&m| m != n)
@@ -322,6 +353,7 @@ mod tests {
             assert_eq!(f.velocity[i][0].to_bits(), p.velocity[i][0].to_bits());
             assert_eq!(f.pressure[i].to_bits(), p.pressure[i].to_bits());
             assert_eq!(f.is_fluid(i), i < 3);
+            assert_eq!(f.body[i], -1);
         }
         let pvd = dir.path().join("c.pvd");
         write_pvd(&pvd, &[(0.0, frame_name(0)), (0.5, frame_name(1))]).expect("pvd");

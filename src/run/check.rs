@@ -2,10 +2,10 @@
 //! region, the estimated time step and step count, the memory estimate, whether `run` would
 //! refuse it, and the free-surface treatment it will run with.
 
+use super::driver::Simulation;
 use super::free_surface::{free_surface_particle, resolve_free_surface};
 use crate::Result;
-use crate::case::{Case, RegionCount, RegionKind, build_scene, case_error};
-use crate::fluid::Isph;
+use crate::case::{Case, RegionCount, RegionKind, Scene, build_scene, case_error};
 
 /// What `check` found.
 #[derive(Debug, Clone)]
@@ -37,6 +37,10 @@ pub struct CheckReport {
     pub free_surface: Option<String>,
     /// A case with solid regions: the whole report ([`super::solid::check_summary`]).
     pub solid_summary: Option<String>,
+    /// A case with rigid bodies: one line per body and a summary line (empty otherwise).
+    pub bodies: Vec<String>,
+    /// Body particles in the fluid solver (wall particles of the bodies).
+    pub body_particles: usize,
 }
 
 /// Bytes per particle: fields, solver state and per-step temporaries (≈ 24 D + 20 doubles).
@@ -54,11 +58,10 @@ fn bytes_per_pair(d: usize) -> f64 {
 pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
     let regions = scene.regions.clone();
-    let domain = scene.domain;
     let kernel = scene.kernel;
-    let mut sim = Isph::new(scene.particles, scene.kernel, scene.options)?;
-    sim.set_wall_normals(scene.wall_normal)?;
-    super::driver::make_periodic(&mut sim, case, &domain)?;
+    let simulation = super::driver::Simulation::new(&scene, &scene.options, case)?;
+    let bodies = body_lines(&scene, &simulation);
+    let sim = simulation.fluid();
     let n = sim.particles.len();
     let mean_neighbours = sim.graph().num_pairs() as f64 / n.max(1) as f64;
     let dt = sim.next_dt();
@@ -72,8 +75,8 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         ));
     }
     let run_refusals = Vec::new();
-    let free_surface = resolve_free_surface(case, &sim).map(|fs| {
-        let found = free_surface_particle(&sim, case.solver.free_surface_threshold)
+    let free_surface = resolve_free_surface(case, sim).map(|fs| {
+        let found = free_surface_particle(sim, case.solver.free_surface_threshold)
             .map(|(i, fill)| {
                 format!(
                     " (at t = 0 fluid particle id {} at {:?} has its kernel support filled to {fill:.2})",
@@ -102,7 +105,51 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         run_refusals,
         free_surface,
         solid_summary: None,
+        bodies,
+        body_particles: simulation.bodies().map_or(0, |b| {
+            (0..b.bodies.bodies.len())
+                .map(|k| b.body_particles(k).count())
+                .sum()
+        }),
     })
+}
+
+/// One line per rigid body of `scene`: name, motion, mass, centre, particles (in the fluid:
+/// those no deeper than the kernel support), and a summary line with the fluid removed and the
+/// contact planes.
+fn body_lines<const D: usize>(scene: &Scene<D>, sim: &Simulation<D>) -> Vec<String> {
+    let (Some(b), Some(fb)) = (&scene.bodies, sim.bodies()) else {
+        return Vec::new();
+    };
+    let mut out: Vec<String> = b
+        .system
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(k, body)| {
+            format!(
+                "body {:<22} {:<5} {:>9} particles, mass {:.4e} kg{}, centre ({}) m, added mass {:.4e}",
+                b.names[k],
+                if body.is_free() { "free" } else { "fixed" },
+                fb.body_particles(k).count(),
+                body.mass,
+                if D == 2 { "/m" } else { "" },
+                body.position
+                    .iter()
+                    .map(|v| format!("{v:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                b.added_mass[k]
+            )
+        })
+        .collect();
+    out.push(format!(
+        "{} fluid particles inside or within {} Δx of a body removed; {} contact planes (box_shell faces)",
+        b.removed_fluid,
+        crate::case::scene::BODY_CLEARANCE,
+        b.system.walls.len()
+    ));
+    out
 }
 
 impl std::fmt::Display for CheckReport {
@@ -115,7 +162,8 @@ impl std::fmt::Display for CheckReport {
             "case `{}`: {}D, Δx = {} m, h = {:.4e} m ({})",
             self.name, self.dimension, self.spacing, self.h, self.kernel
         )?;
-        let total: usize = self.regions.iter().map(|r| r.particles).sum();
+        let total: usize =
+            self.regions.iter().map(|r| r.particles).sum::<usize>() + self.body_particles;
         let fluid: usize = self
             .regions
             .iter()
@@ -133,9 +181,17 @@ impl std::fmt::Display for CheckReport {
                 r.name, r.particles
             )?;
         }
+        for b in &self.bodies {
+            writeln!(f, "  {b}")?;
+        }
+        let body = if self.body_particles > 0 {
+            format!(", {} of them body particles", self.body_particles)
+        } else {
+            String::new()
+        };
         writeln!(
             f,
-            "  total {total} particles ({fluid} fluid, {} wall), {:.1} neighbours each",
+            "  total {total} particles ({fluid} fluid, {} wall{body}), {:.1} neighbours each",
             total - fluid,
             self.mean_neighbours
         )?;

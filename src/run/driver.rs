@@ -1,17 +1,20 @@
-//! The time loop of `ryushi run`: case → scene → ISPH solver → frames, series, checkpoints,
-//! with blow-up detection that keeps the last good state.
+//! The time loop of `ryushi run`: case → scene → ISPH solver (with its rigid bodies, when the
+//! case has `[[bodies]]`) → frames, series, `bodies.csv`, checkpoints, with blow-up detection
+//! that keeps the last good state.
 
 use super::free_surface::resolve_free_surface;
 use super::probes::{probe_columns, sample_probes};
 use super::progress::{Progress, ProgressMode};
-use crate::case::{Case, build_scene, case_error};
-use crate::fluid::{Isph, IsphState, StepReport};
+use crate::case::{Case, Scene, build_scene, case_error};
+use crate::fluid::{Isph, IsphOptions, IsphState, StepReport};
+use crate::io::bodies::BodiesWriter;
 use crate::io::checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
 use crate::io::series::SeriesWriter;
 use crate::io::vtk::{frame_name, write_pvd, write_vtp};
+use crate::rigid::FluidBodies;
 use crate::scene::{ParticleKind, Particles};
 use crate::{Error, Result};
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -252,26 +255,136 @@ fn wrap_periodic<const D: usize>(
     None
 }
 
+/// The solver of a run: ISPH alone, or ISPH with rigid bodies.
+#[derive(Debug)]
+pub enum Simulation<const D: usize> {
+    /// A fluid case.
+    Fluid(Box<Isph<D>>),
+    /// A case with `[[bodies]]`: the fluid and its bodies.
+    Bodies(Box<FluidBodies<D>>),
+}
+
+impl<const D: usize> Simulation<D> {
+    /// The solver of `scene` with `options`: [`FluidBodies`] when the scene has bodies (their
+    /// particles appended to the scene's as moving wall particles), else [`Isph`]; the case's
+    /// periodic axes made periodic.
+    pub fn new(scene: &Scene<D>, options: &IsphOptions<D>, case: &Case) -> Result<Self> {
+        let mut sim = match &scene.bodies {
+            None => {
+                let mut sim = Isph::new(scene.particles.clone(), scene.kernel, options.clone())?;
+                sim.set_wall_normals(scene.wall_normal.clone())?;
+                Simulation::Fluid(Box::new(sim))
+            }
+            Some(b) => Simulation::Bodies(Box::new(FluidBodies::new(
+                scene.particles.clone(),
+                scene.wall_normal.clone(),
+                scene.kernel,
+                options.clone(),
+                b.system.clone(),
+                b.added_mass.clone(),
+            )?)),
+        };
+        make_periodic(sim.fluid_mut(), case, &scene.domain)?;
+        Ok(sim)
+    }
+
+    /// The fluid solver (with the body particles as wall particles).
+    pub fn fluid(&self) -> &Isph<D> {
+        match self {
+            Simulation::Fluid(f) => f,
+            Simulation::Bodies(b) => &b.fluid,
+        }
+    }
+
+    /// The fluid solver, mutably.
+    pub fn fluid_mut(&mut self) -> &mut Isph<D> {
+        match self {
+            Simulation::Fluid(f) => f,
+            Simulation::Bodies(b) => &mut b.fluid,
+        }
+    }
+
+    /// The bodies, if any.
+    pub fn bodies(&self) -> Option<&FluidBodies<D>> {
+        match self {
+            Simulation::Fluid(_) => None,
+            Simulation::Bodies(b) => Some(b),
+        }
+    }
+
+    /// One step; with bodies also the contact impulse of each body over it.
+    pub fn step(&mut self) -> Result<(StepReport, Option<Vec<Vector3<f64>>>)> {
+        match self {
+            Simulation::Fluid(f) => Ok((f.step()?, None)),
+            Simulation::Bodies(b) => {
+                let r = b.step()?;
+                Ok((r.fluid, Some(r.bodies.impulse)))
+            }
+        }
+    }
+}
+
+/// A problem with the bodies after a step: a body particle with a non-finite position, or a
+/// body outside the domain. Names the body.
+fn body_problem<const D: usize>(
+    sim: &FluidBodies<D>,
+    names: &[String],
+    domain: &(SVector<f64, D>, SVector<f64, D>),
+) -> Option<String> {
+    let p = &sim.fluid.particles;
+    for (b, body) in sim.bodies.bodies.iter().enumerate() {
+        let x = &body.position;
+        let bad = !x.iter().all(|v| v.is_finite())
+            || sim
+                .body_particles(b)
+                .any(|i| !crate::case::scene::inside(&p.position[i], domain));
+        if bad {
+            return Some(format!(
+                "body {b} (`{}`) left the domain [{}, {}] or became non-finite: centre of mass at {}, |V| = {:.3e} m/s",
+                names[b],
+                fmt_point(&domain.0),
+                fmt_point(&domain.1),
+                fmt_point(x),
+                body.velocity.norm()
+            ));
+        }
+    }
+    None
+}
+
 /// Runs `case` (`D` = its dimension) to its end time.
 pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
+    let names: Vec<String> = scene
+        .bodies
+        .as_ref()
+        .map(|b| b.names.clone())
+        .unwrap_or_default();
+    let with_bodies = scene.bodies.is_some();
+    if with_bodies && let Some(r) = &opts.restart {
+        return Err(Error::invalid(
+            format!(
+                "--restart {} of a case with [[bodies]] ({})",
+                r.display(),
+                case.file.display()
+            ),
+            "a case without bodies: restarting is not supported for cases with bodies (their runs write no checkpoint.bin)",
+        ));
+    }
     let domain = scene.domain;
     let kernel = scene.kernel;
     let mut options = scene.options.clone();
-    let mut sim = Isph::new(scene.particles.clone(), kernel, options.clone())?;
-    sim.set_wall_normals(scene.wall_normal.clone())?;
-    make_periodic(&mut sim, case, &domain)?;
-    let free_surface = resolve_free_surface(case, &sim);
+    let mut sim = Simulation::new(&scene, &options, case)?;
+    let free_surface = resolve_free_surface(case, sim.fluid());
     if free_surface != options.free_surface {
         // `auto` found a surface: the solver is built again with the treatment on (its
         // reference densities depend on it).
         options.position_update = crate::case::position_update_for(free_surface.is_some());
         options.wall_pressure = crate::case::wall_pressure_for(free_surface.is_some());
         options.free_surface = free_surface;
-        sim = Isph::new(scene.particles, kernel, options.clone())?;
-        sim.set_wall_normals(scene.wall_normal)?;
-        make_periodic(&mut sim, case, &domain)?;
+        sim = Simulation::new(&scene, &options, case)?;
     }
+    drop(scene);
     let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
     std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
         path: dir.clone(),
@@ -287,10 +400,11 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
     let interval = case.output_interval;
     let mut next_output;
     let mut series;
+    let mut body_csv = None;
     match &opts.restart {
         Some(file) => {
             let c = read_checkpoint::<D>(file)?;
-            let fresh = &sim.particles;
+            let fresh = &sim.fluid().particles;
             let restored = &c.state.particles;
             if c.case_name != case.name
                 || restored.len() != fresh.len()
@@ -318,22 +432,35 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
                 .map(|(k, &t)| (t, frame_name(k)))
                 .collect();
             next_output = c.next_output;
-            sim = Isph::from_state(c.state, kernel, options)?;
-            make_periodic(&mut sim, case, &domain)?;
+            let mut fluid = Isph::from_state(c.state, kernel, options)?;
+            make_periodic(&mut fluid, case, &domain)?;
+            sim = Simulation::Fluid(Box::new(fluid));
             write_pvd(&out.pvd, &out.frames)?;
-            series = SeriesWriter::resume(&series_path, &columns, sim.steps)?;
+            series = SeriesWriter::resume(&series_path, &columns, sim.fluid().steps)?;
         }
         None => {
             series = SeriesWriter::create(&series_path, &columns)?;
-            series.row(&series_row(case, &sim, &initial_report(&sim)))?;
-            out.frame(&sim)?;
+            series.row(&series_row(case, sim.fluid(), &initial_report(sim.fluid())))?;
+            if let Some(b) = sim.bodies() {
+                let mut w = BodiesWriter::create(&dir.join("bodies.csv"), D, names.clone())?;
+                let zero = vec![Vector3::zeros(); names.len()];
+                w.rows(b.fluid.time, b.fluid.steps, &b.bodies, &b.forces, &zero)?;
+                body_csv = Some(w);
+            }
+            out.frame(sim.fluid())?;
             next_output = interval;
         }
     }
-    let n = sim.particles.len();
-    let mut progress = Progress::new(opts.progress, sim.time, sim.steps, case.end_time, n);
+    let n = sim.fluid().particles.len();
+    let fl = sim.fluid();
+    let mut progress = Progress::new(opts.progress, fl.time, fl.steps, case.end_time, n);
+    let with = if with_bodies {
+        format!(" ({} rigid bodies; no checkpoints)", names.len())
+    } else {
+        String::new()
+    };
     progress.line(&format!(
-        "{}: {} particles, {}D, to t = {} s; output in {}",
+        "{}: {} particles{with}, {}D, to t = {} s; output in {}",
         case.name,
         n,
         D,
@@ -341,33 +468,42 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
         dir.display()
     ));
     let start = Instant::now();
-    let start_steps = sim.steps;
+    let start_steps = sim.fluid().steps;
     let mut last_checkpoint = Instant::now();
     let mut iterations = 0usize;
     // A relative tolerance, so that a time reached up to rounding (0.1 + 0.1 + 0.1) counts.
-    while sim.time < case.end_time * (1.0 - 1e-12) {
-        let good = sim.state();
+    while sim.fluid().time < case.end_time * (1.0 - 1e-12) {
+        let good = sim.fluid().state();
         let failure = match sim.step() {
-            Ok(r) => match wrap_periodic(&mut sim.particles, case, &domain)
-                .or_else(|| state_problem(&sim.particles, &domain))
+            Ok((r, impulses)) => match wrap_periodic(&mut sim.fluid_mut().particles, case, &domain)
+                .or_else(|| state_problem(&sim.fluid().particles, &domain))
+                .or_else(|| sim.bodies().and_then(|b| body_problem(b, &names, &domain)))
             {
                 Some(m) => Some((r.step, r.time, m)),
                 None => {
                     iterations += r.ppe_iterations;
-                    series.row(&series_row(case, &sim, &r))?;
-                    let due = sim.time >= next_output * (1.0 - 1e-12);
+                    series.row(&series_row(case, sim.fluid(), &r))?;
+                    if let (Some(w), Some(b), Some(j)) = (&mut body_csv, sim.bodies(), &impulses) {
+                        w.rows(r.time, r.step, &b.bodies, &b.forces, j)?;
+                    }
+                    let due = sim.fluid().time >= next_output * (1.0 - 1e-12);
                     if due {
-                        out.frame(&sim)?;
+                        out.frame(sim.fluid())?;
                         series.flush()?;
-                        next_output = ((sim.time / interval + 1e-9).floor() + 1.0) * interval;
+                        if let Some(w) = &mut body_csv {
+                            w.flush()?;
+                        }
+                        next_output =
+                            ((sim.fluid().time / interval + 1e-9).floor() + 1.0) * interval;
                     }
                     let by_steps = case
                         .checkpoint_steps
-                        .is_some_and(|k| sim.steps as u64 % k == 0);
-                    if by_steps
-                        || last_checkpoint.elapsed().as_secs_f64() >= case.checkpoint_seconds
+                        .is_some_and(|k| sim.fluid().steps as u64 % k == 0);
+                    if !with_bodies
+                        && (by_steps
+                            || last_checkpoint.elapsed().as_secs_f64() >= case.checkpoint_seconds)
                     {
-                        out.checkpoint(case, sim.state(), next_output)?;
+                        out.checkpoint(case, sim.fluid().state(), next_output)?;
                         last_checkpoint = Instant::now();
                     }
                     progress.update(&r, due);
@@ -384,6 +520,8 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
                 } else {
                     fastest(&good.particles)
                 };
+                // The rigid-body contact solver does not know the step number.
+                let step = if step == 0 { good.steps + 1 } else { step };
                 Some((step, time, format!("{message}{named}")))
             }
             Err(e) => Some((
@@ -395,32 +533,49 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
         if let Some((step, time, message)) = failure {
             progress.finish();
             series.flush()?;
+            if let Some(w) = &mut body_csv {
+                w.flush()?;
+            }
             let vtp = dir.join("last_good.vtp");
             write_vtp(&vtp, &good.particles, good.time, good.steps, None)?;
             let (gs, gt) = (good.steps, good.time);
-            out.checkpoint(case, good, next_output)?;
+            let written = if with_bodies {
+                // No checkpoint: it would not hold the bodies' state.
+                format!("{}", vtp.display())
+            } else {
+                out.checkpoint(case, good, next_output)?;
+                format!(
+                    "{} and {}",
+                    vtp.display(),
+                    dir.join("checkpoint.bin").display()
+                )
+            };
             return Err(Error::StepFailed {
                 step,
                 time,
                 message: format!(
-                    "{message}. Last good state (step {gs}, t = {gt:.6e} s) written to {} and {}",
-                    vtp.display(),
-                    dir.join("checkpoint.bin").display()
+                    "{message}. Last good state (step {gs}, t = {gt:.6e} s) written to {written}"
                 ),
             });
         }
     }
     progress.finish();
-    if out.frames.last().map(|f| f.0) != Some(sim.time) {
-        out.frame(&sim)?;
+    let fl = sim.fluid();
+    if out.frames.last().map(|f| f.0) != Some(fl.time) {
+        out.frame(fl)?;
     }
     series.flush()?;
-    out.checkpoint(case, sim.state(), next_output)?;
-    let taken = sim.steps - start_steps;
+    if let Some(w) = &mut body_csv {
+        w.flush()?;
+    }
+    if !with_bodies {
+        out.checkpoint(case, fl.state(), next_output)?;
+    }
+    let taken = fl.steps - start_steps;
     Ok(RunSummary {
         out: dir,
-        steps: sim.steps,
-        time: sim.time,
+        steps: fl.steps,
+        time: fl.time,
         frames: out.frames.len(),
         particles: n,
         wall_s: start.elapsed().as_secs_f64(),

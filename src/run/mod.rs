@@ -38,6 +38,8 @@ pub fn check_case(path: &Path) -> Result<CheckReport> {
             run_refusals: Vec::new(),
             free_surface: None,
             solid_summary: Some(summary),
+            bodies: Vec::new(),
+            body_particles: 0,
         });
     }
     match case.dimension {
