@@ -485,7 +485,14 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             k if RESERVED_KINDS.contains(&k) => {
                 c.push(
                     format!("{key}.kind"),
-                    format!("`{k}` regions are not supported yet: expected fluid, wall or solid"),
+                    format!(
+                        "`{k}` regions are not supported yet: expected fluid, wall or solid{}",
+                        if k == "rigid" {
+                            " (rigid bodies are [[bodies]] entries, not regions)"
+                        } else {
+                            ""
+                        }
+                    ),
                 );
                 None
             }

@@ -1,6 +1,6 @@
 //! `bodies.csv`: the state of every rigid body after every step of a run with `[[bodies]]` —
-//! time, step, body index and name, centre of mass, orientation (the angle about z in 2D, the
-//! unit quaternion w, x, y, z in 3D), velocity, angular velocity, the fluid force and torque
+//! time, step, body index and name, centre of mass, orientation (the angle about z in 2D, in
+//! (−π, π], counter-clockwise positive; the unit quaternion w, x, y, z in 3D), velocity, angular velocity, the fluid force and torque
 //! of the step (about the centre of mass) and the contact impulse of the step.
 
 use super::series::format_value;
@@ -87,7 +87,9 @@ impl BodiesWriter {
             let mut numbers = Vec::with_capacity(4 * D + 6);
             numbers.extend(b.position.iter());
             if D == 2 {
-                numbers.push(b.angle());
+                // The rotation about z, wrapped to (−π, π].
+                let a = b.angle();
+                numbers.push(a.sin().atan2(a.cos()));
             } else {
                 let q = b.orientation;
                 numbers.extend([q.w, q.i, q.j, q.k]);
