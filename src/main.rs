@@ -171,8 +171,9 @@ struct RigidArgs {
     /// Particles across the disc diameter of the dry benchmarks.
     #[arg(long, default_value_t = 20)]
     resolution: usize,
-    /// Also run the fluid benchmarks (floating box, falling bodies). Not yet passing: the
-    /// floating box's heave is not damped (see the README).
+    /// Also run the fluid benchmarks: the floating box (about 4 minutes on 2 cores) and the
+    /// falling cylinder, square and L-shape at each of --falling-resolutions (D/Δx = 50 takes
+    /// most of an hour per shape; see the README).
     #[arg(long)]
     fluid: bool,
     /// Only the benchmarks whose name starts with this (e.g. floating, falling_square).

@@ -59,7 +59,7 @@ fn square_landing_flat_on_the_floor_stays_there() {
     // At 20 particles across (at 10 the squeeze did not build up); it lands at t ≈ 0.32 s.
     let res = 20;
     let dx = 0.05 / res as f64;
-    let run = falling_body("square", res, 0.45, &mut |_| {}).unwrap();
+    let run = falling_body("square", res, 0.45, None, &mut |_| {}).unwrap();
     let s = &run.samples;
     let (t_end, _, y_end, _) = s[s.len() - 1];
     // Resting: the centre half a side above the floor, plus the water layer (≤ 2 Δx).

@@ -9,7 +9,7 @@ use ryushi::validate::rigid_fluid::falling_body;
 fn cylinder_enters_the_water_and_is_slowed() {
     // D = 50 mm at 10 particles across, released with its bottom 20 mm above the water
     // (0.15 m deep); it touches the water at t = sqrt(2·0.02/g) = 0.064 s.
-    let run = falling_body("cylinder", 10, 0.25, &mut |_| {}).unwrap();
+    let run = falling_body("cylinder", 10, 0.25, None, &mut |_| {}).unwrap();
     let samples = &run.samples;
     let (t1, _, y1, _) = samples[samples.len() - 1];
     let (t0, _, y0, _) = *samples

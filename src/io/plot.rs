@@ -335,7 +335,8 @@ pub fn draw_linear(path: &Path, panels: &[LinearPanel], width: u32, height: u32)
 pub type Arrow = ((f64, f64), (f64, f64));
 
 /// A 2D particle field to draw: squares of side `size` (data units) at `points`, coloured by
-/// `value` on a blue–white–red scale over `range`, with `arrows` on top.
+/// `value` on a blue–white–red scale over `range` (a non-finite value in grey: walls, bodies),
+/// with `arrows` on top.
 #[derive(Debug, Clone)]
 pub struct ParticleField<'a> {
     /// Caption.
@@ -387,7 +388,11 @@ pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> R
     let span = (range.1 - range.0).max(1e-300);
     chart
         .draw_series(points.iter().zip(value).map(|(&(x, y), &v)| {
-            let c = diverging_colour((v - range.0) / span);
+            let c = if v.is_finite() {
+                diverging_colour((v - range.0) / span)
+            } else {
+                RGBColor(90, 90, 90)
+            };
             Rectangle::new(
                 [
                     (x - size / 2.0, y - size / 2.0),

@@ -287,7 +287,7 @@ pub struct RigidConfig {
     /// The dry-contact benchmarks' settings.
     pub dry: DryConfig,
     /// Whether to run the fluid benchmarks (floating box, falling bodies; off by default:
-    /// not yet passing, the still-water free surface is not at rest).
+    /// they take minutes to hours, the dry ones seconds).
     pub fluid: bool,
     /// Only the benchmarks whose name starts with this (all when empty).
     pub only: String,
@@ -393,7 +393,7 @@ pub fn run_rigid(
             }
             let mut runs = Vec::new();
             for &res in &cfg.falling_resolutions {
-                runs.push(falling_body(name, res, cfg.falling_time, log)?);
+                runs.push(falling_body(name, res, cfg.falling_time, Some(out), log)?);
             }
             let fine = runs.last().expect("at least one resolution");
             let spread = runs[..runs.len() - 1]
@@ -415,6 +415,7 @@ pub fn run_rigid(
                     .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
             }
             write_trajectories(&runs, out, &full)?;
+            plot_trajectories(&runs, out, &full)?;
             trajectories.extend(runs);
             results.push(res);
         }
@@ -444,4 +445,49 @@ fn write_trajectories(
     }
     let path = out.join(format!("{name}.csv"));
     std::fs::write(&path, text).map_err(|source| Error::Io { path, source })
+}
+
+/// One trajectory sample (t, x, y, θ).
+type Sample = (f64, f64, f64, f64);
+
+/// Writes `NAME.png`: horizontal and vertical displacement of the centre of mass from its
+/// release point and the rotation angle against time, one line per resolution.
+fn plot_trajectories(
+    runs: &[super::rigid_fluid::Trajectory],
+    out: &std::path::Path,
+    name: &str,
+) -> Result<()> {
+    use crate::io::plot::{LinearPanel, Marker, Series, draw_linear};
+    let colours = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40)];
+    let panel = |title: &str, y_label: &str, pick: &dyn Fn(&Sample) -> f64| LinearPanel {
+        title: format!("{name}: {title}"),
+        x_label: "t (s)".into(),
+        y_label: y_label.into(),
+        series: runs
+            .iter()
+            .enumerate()
+            .map(|(k, r)| Series {
+                label: format!("D/Δx = {}", r.resolution),
+                points: r.samples.iter().map(|s| (s.0, pick(s))).collect(),
+                color: colours[k % colours.len()],
+                marker: Marker::Circle,
+                dashed: false,
+            })
+            .collect(),
+    };
+    let (x0, y0) = runs
+        .first()
+        .and_then(|r| r.samples.first())
+        .map_or((0.0, 0.0), |s| (s.1, s.2));
+    let path = out.join(format!("{name}.png"));
+    draw_linear(
+        &path,
+        &[
+            panel("horizontal displacement", "x − x₀ (m)", &|s| s.1 - x0),
+            panel("vertical displacement", "y − y₀ (m)", &|s| s.2 - y0),
+            panel("rotation", "θ (rad)", &|s| s.3),
+        ],
+        1500,
+        500,
+    )
 }

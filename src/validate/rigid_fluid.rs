@@ -251,11 +251,13 @@ pub fn falling_shape(name: &str) -> Result<Shape<2>> {
 /// A body of density 1500 kg/m³ and size D = 50 mm released at rest with its centre of mass
 /// 0.02 m + D/2 above the water in a tank 0.3 m × 0.25 m with 0.15 m of water (the lecture's
 /// tank; depth, density and release height ours), at `resolution` particles across D; runs to
-/// `end_time` (1 s).
+/// `end_time` (1 s). With `snapshots`, writes `falling_NAME_DR_tT.png` there at
+/// [`SNAPSHOT_TIMES`] (see [`plot_tank`]).
 pub fn falling_body(
     name: &str,
     resolution: usize,
     end_time: f64,
+    snapshots: Option<&std::path::Path>,
     log: &mut dyn FnMut(&str),
 ) -> Result<Trajectory> {
     let (w, h, depth, d, rho_b) = (0.3, 0.25, 0.15, 0.05, 1500.0);
@@ -292,8 +294,19 @@ pub fn falling_body(
     )?;
     let mut samples = vec![(0.0, centre[0], centre[1], 0.0)];
     let mut next_log = 0.0;
+    let mut next_snapshot = 0;
     while sim.fluid.time < end_time {
         let r = sim.step()?;
+        if let Some(dir) = snapshots {
+            while next_snapshot < SNAPSHOT_TIMES.len()
+                && sim.fluid.time >= SNAPSHOT_TIMES[next_snapshot]
+            {
+                let t = SNAPSHOT_TIMES[next_snapshot];
+                let path = dir.join(format!("falling_{name}_D{resolution}_t{t}.png"));
+                plot_tank(&sim, &path, &format!("falling {name}, D/Δx = {resolution}"))?;
+                next_snapshot += 1;
+            }
+        }
         let b = &sim.bodies.bodies[0];
         samples.push((sim.fluid.time, b.position[0], b.position[1], b.angle()));
         if sim.fluid.time >= next_log {
@@ -315,4 +328,42 @@ pub fn falling_body(
         steps: sim.fluid.steps,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The times (s) of the falling bodies' snapshots.
+pub const SNAPSHOT_TIMES: [f64; 5] = [0.1, 0.2, 0.3, 0.5, 1.0];
+
+/// Writes a PNG of the tank at the simulation's time: fluid particles coloured by pressure
+/// from 0 (blue) to the still-water bottom pressure ρ₀ g d (red), walls and bodies grey.
+pub fn plot_tank(sim: &FluidBodies<2>, path: &std::path::Path, title: &str) -> Result<()> {
+    use crate::io::plot::{ParticleField, draw_particle_field};
+    let p = &sim.fluid.particles;
+    let depth = 0.15;
+    let p_max = RHO_WATER * G * depth;
+    let points: Vec<(f64, f64)> = p.position.iter().map(|x| (x[0], x[1])).collect();
+    let value: Vec<f64> = (0..p.len())
+        .map(|i| {
+            if p.kind[i] == ParticleKind::Fluid {
+                p.pressure[i]
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let title = format!(
+        "{title}, t = {:.3} s: pressure 0 (blue) to {p_max:.0} Pa (red)",
+        sim.fluid.time
+    );
+    draw_particle_field(
+        path,
+        &ParticleField {
+            title: &title,
+            points: &points,
+            value: &value,
+            range: (0.0, p_max),
+            size: sim.bodies.spacing,
+            arrows: &[],
+        },
+        800,
+    )
 }
