@@ -11,7 +11,7 @@ use crate::operators::{GradientModel, LaplacianModel};
 use crate::rigid::{
     ContactTable, FluidBodies, Motion, Plane, RigidBody, RigidSystem, Shape, l_shape,
 };
-use crate::scene::{ParticleKind, Particles, lattice_points};
+use crate::scene::{NO_BODY, ParticleKind, Particles, lattice_points};
 use crate::{Error, Result};
 use nalgebra::{SVector, Vector2};
 use serde::Serialize;
@@ -334,24 +334,43 @@ pub fn falling_body(
 pub const SNAPSHOT_TIMES: [f64; 5] = [0.1, 0.2, 0.3, 0.5, 1.0];
 
 /// Writes a PNG of the tank at the simulation's time: fluid particles coloured by pressure
-/// from 0 (blue) to the still-water bottom pressure ρ₀ g d (red), walls and bodies grey.
+/// from 0 (blue) to the still-water bottom pressure ρ₀ g d (red), walls and bodies grey;
+/// particles that have left the tank (splash over a wall) are counted in the title, not drawn.
 pub fn plot_tank(sim: &FluidBodies<2>, path: &std::path::Path, title: &str) -> Result<()> {
     use crate::io::plot::{ParticleField, draw_particle_field};
     let p = &sim.fluid.particles;
     let depth = 0.15;
     let p_max = RHO_WATER * G * depth;
-    let points: Vec<(f64, f64)> = p.position.iter().map(|x| (x[0], x[1])).collect();
-    let value: Vec<f64> = (0..p.len())
-        .map(|i| {
-            if p.kind[i] == ParticleKind::Fluid {
-                p.pressure[i]
-            } else {
-                f64::NAN
-            }
-        })
-        .collect();
+    // The tank: the box of its wall particles (the bodies' are walls with a body id).
+    let (mut lo, mut hi) = (
+        Vector2::repeat(f64::INFINITY),
+        Vector2::repeat(f64::NEG_INFINITY),
+    );
+    for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Wall && p.body[i] == NO_BODY) {
+        lo = lo.inf(&p.position[i]);
+        hi = hi.sup(&p.position[i]);
+    }
+    let inside = |x: &SVector<f64, 2>| x[0] >= lo[0] && x[0] <= hi[0] && x[1] >= lo[1];
+    let (mut points, mut value, mut outside) = (Vec::new(), Vec::new(), 0usize);
+    for i in 0..p.len() {
+        if !inside(&p.position[i]) {
+            outside += 1;
+            continue;
+        }
+        points.push((p.position[i][0], p.position[i][1]));
+        value.push(if p.kind[i] == ParticleKind::Fluid {
+            p.pressure[i]
+        } else {
+            f64::NAN
+        });
+    }
+    let left = if outside > 0 {
+        format!(" ({outside} outside the tank not drawn)")
+    } else {
+        String::new()
+    };
     let title = format!(
-        "{title}, t = {:.3} s: pressure 0 (blue) to {p_max:.0} Pa (red)",
+        "{title}, t = {:.3} s: pressure 0 (blue) to {p_max:.0} Pa (red){left}",
         sim.fluid.time
     );
     draw_particle_field(
