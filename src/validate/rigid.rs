@@ -357,7 +357,8 @@ pub fn trajectory_spread(
     if travel > 0.0 { worst / travel } else { 0.0 }
 }
 
-/// Runs the rigid-body benchmarks, writing the falling bodies' trajectories to `out`.
+/// Runs the rigid-body benchmarks, writing the falling bodies' trajectories to `out` (the CSV after
+/// each resolution, the plot after the last).
 pub fn run_rigid(
     cfg: &RigidConfig,
     out: &std::path::Path,
@@ -394,6 +395,8 @@ pub fn run_rigid(
             let mut runs = Vec::new();
             for &res in &cfg.falling_resolutions {
                 runs.push(falling_body(name, res, cfg.falling_time, Some(out), log)?);
+                // After each resolution, so that a long study stopped early keeps what it ran.
+                write_trajectories(&runs, out, &full)?;
             }
             let fine = runs.last().expect("at least one resolution");
             let spread = runs[..runs.len() - 1]
@@ -414,7 +417,6 @@ pub fn run_rigid(
                 res.details
                     .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
             }
-            write_trajectories(&runs, out, &full)?;
             plot_trajectories(&runs, out, &full)?;
             trajectories.extend(runs);
             results.push(res);
