@@ -913,13 +913,11 @@ fn body_shape(c: &mut Checker, s: &Shape, key: &str, dim: usize) -> Option<Shape
         "box" | "circle" | "sphere" | "polygon" => {
             let spec = shape_spec(c, s, key, dim)?;
             if let ShapeSpec::Polygon { vertices } = spec {
-                let area: f64 = (0..vertices.len())
-                    .map(|k| {
-                        let (a, b) = (vertices[k], vertices[(k + 1) % vertices.len()]);
-                        a[0] * b[1] - b[0] * a[1]
-                    })
-                    .sum::<f64>()
-                    * 0.5;
+                let corners: Vec<nalgebra::Vector2<f64>> = vertices
+                    .iter()
+                    .map(|v| nalgebra::Vector2::new(v[0], v[1]))
+                    .collect();
+                let area = crate::rigid::polygon_area(&corners);
                 if area == 0.0 || !area.is_finite() {
                     c.push(
                         format!("{key}.vertices"),

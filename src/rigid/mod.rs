@@ -10,5 +10,5 @@ pub mod system;
 pub use body::{Motion, RigidBody, lift, lower};
 pub use coupled::{CoupledReport, FluidBodies};
 pub use eti::{Contact, ContactBody, EtiOptions, EtiReport, resolve};
-pub use shapes::{BodyParticle, MassProperties, Shape, l_shape};
+pub use shapes::{BodyParticle, MassProperties, Shape, l_shape, polygon_area};
 pub use system::{ContactLaw, ContactTable, Plane, RigidReport, RigidSystem};

@@ -297,7 +297,7 @@ impl<const D: usize> Shape<D> {
 }
 
 /// The signed area of a polygon (positive counter-clockwise).
-fn polygon_area(v: &[Vector2<f64>]) -> f64 {
+pub fn polygon_area(v: &[Vector2<f64>]) -> f64 {
     polygon_moments(v).0
 }
 
