@@ -361,6 +361,39 @@ impl<const D: usize> Isph<D> {
         self.wall_normal[i] = normal;
     }
 
+    /// Removes the particles with `keep[i]` false (with their per-particle solver state: wall
+    /// normal and distance, reference density, surface flags, body force), keeping the order
+    /// of the others, and rebuilds the neighbour graph; the next step rebuilds the PPE's AMG
+    /// hierarchy. Used for fluid that has left the domain (splash fallen over a tank wall;
+    /// the particles DualSPHysics excludes when they leave its domain box, Domínguez et al.
+    /// 2022, Comput. Part. Mech. 9).
+    pub fn remove_particles(&mut self, keep: &[bool]) -> Result<()> {
+        if keep.len() != self.particles.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} keep flags for {} particles",
+                    keep.len(),
+                    self.particles.len()
+                ),
+                "one flag per particle",
+            ));
+        }
+        use crate::scene::retain_flagged as filter;
+        self.particles.retain(keep);
+        filter(&mut self.wall_normal, keep);
+        filter(&mut self.reference_density, keep);
+        filter(&mut self.surface, keep);
+        filter(&mut self.band, keep);
+        filter(&mut self.wall_distance, keep);
+        filter(&mut self.body_force, keep);
+        self.amg = None;
+        self.pending_amg = None;
+        self.matrix = CsrMatrix::with_columns(0);
+        self.search
+            .rebuild(&self.particles.position, &mut self.graph)?;
+        Ok(())
+    }
+
     /// The force of the fluid on each body particle (wall particles with a body id; zero for
     /// the others) in the last step, by action and reaction from the symmetric SPH pair forces
     /// (NOTES §4.3): f_a = Σ_i [V_i V_a (p_i + p_a) ∇_i W_ia − m_i ν c_ia (ũ_a − u_i)], the

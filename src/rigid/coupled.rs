@@ -43,6 +43,11 @@ pub struct FluidBodies<const D: usize> {
     previous: Vec<(SVector<f64, D>, Vector3<f64>)>,
     /// Fluid force and torque on each body in the last step.
     pub forces: Vec<(SVector<f64, D>, Vector3<f64>)>,
+    /// The domain box (lower and upper corner; infinite components for unbounded axes): fluid
+    /// particles that leave it are removed after the step (see [`FluidBodies::set_domain`]).
+    domain: Option<(SVector<f64, D>, SVector<f64, D>)>,
+    /// Fluid particles removed so far for leaving the domain.
+    pub removed: usize,
 }
 
 /// What one coupled step did.
@@ -52,6 +57,8 @@ pub struct CoupledReport {
     pub fluid: StepReport,
     /// The bodies' step.
     pub bodies: RigidReport,
+    /// Fluid particles removed in this step for leaving the domain.
+    pub removed: usize,
 }
 
 impl<const D: usize> FluidBodies<D> {
@@ -129,7 +136,59 @@ impl<const D: usize> FluidBodies<D> {
             added_mass: added,
             previous,
             forces: vec![(SVector::zeros(), Vector3::zeros()); n],
+            domain: None,
+            removed: 0,
         })
+    }
+
+    /// Sets the domain box [lo, hi] (use ±∞ for an unbounded side, e.g. an open top). Fluid
+    /// particles outside it after a step have left the flow for good (splash fallen over a
+    /// tank wall, which would otherwise fall forever and shrink the CFL time step); they are
+    /// removed and counted in [`FluidBodies::removed`], as DualSPHysics excludes particles
+    /// that leave its domain (Domínguez et al. 2022, Comput. Part. Mech. 9). Walls and bodies
+    /// are never removed.
+    pub fn set_domain(&mut self, lo: SVector<f64, D>, hi: SVector<f64, D>) -> Result<()> {
+        if (0..D).any(|k| lo[k].is_nan() || hi[k].is_nan() || lo[k] >= hi[k]) {
+            return Err(Error::invalid(
+                format!("domain box {lo:?} to {hi:?}"),
+                "a lower corner below the upper corner in every axis",
+            ));
+        }
+        self.domain = Some((lo, hi));
+        Ok(())
+    }
+
+    /// Removes the fluid particles outside the domain box; returns how many.
+    fn exclude_outside(&mut self) -> Result<usize> {
+        let Some((lo, hi)) = self.domain else {
+            return Ok(0);
+        };
+        let p = &self.fluid.particles;
+        let keep: Vec<bool> = (0..p.len())
+            .map(|i| {
+                p.kind[i] != ParticleKind::Fluid
+                    || (0..D).all(|k| p.position[i][k] >= lo[k] && p.position[i][k] <= hi[k])
+            })
+            .collect();
+        let gone = keep.iter().filter(|&&k| !k).count();
+        if gone == 0 {
+            return Ok(0);
+        }
+        // New index of each kept particle: its rank among the kept ones.
+        let mut rank = Vec::with_capacity(keep.len());
+        let mut next = 0;
+        for &k in &keep {
+            rank.push(next);
+            next += usize::from(k);
+        }
+        for m in &mut self.map {
+            for (_, i) in m.iter_mut() {
+                *i = rank[*i];
+            }
+        }
+        self.fluid.remove_particles(&keep)?;
+        self.removed += gone;
+        Ok(gone)
     }
 
     /// Fluid indices of body `b`'s particles.
@@ -198,6 +257,11 @@ impl<const D: usize> FluidBodies<D> {
                 self.fluid.set_wall_normal(i, body.particle_normal(a));
             }
         }
-        Ok(CoupledReport { fluid, bodies })
+        let removed = self.exclude_outside()?;
+        Ok(CoupledReport {
+            fluid,
+            bodies,
+            removed,
+        })
     }
 }

@@ -46,7 +46,7 @@ pub struct Particles<const D: usize> {
 }
 
 /// Keeps the entries `v[i]` with `keep[i]` true, in their order (`keep` has one flag per entry).
-fn retain_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
+pub fn retain_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
     let mut k = keep.iter();
     v.retain(|_| *k.next().expect("one flag per entry"));
 }

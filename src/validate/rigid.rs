@@ -416,6 +416,10 @@ pub fn run_rigid(
                     .push((format!("D/dx={} final angle (rad)", r.resolution), e.3));
                 res.details
                     .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
+                res.details.push((
+                    format!("D/dx={} fluid particles removed", r.resolution),
+                    r.removed as f64,
+                ));
             }
             plot_trajectories(&runs, out, &full)?;
             trajectories.extend(runs);

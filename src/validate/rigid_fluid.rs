@@ -22,7 +22,8 @@ const G: f64 = 9.81;
 /// A water tank [0, W] × [0, H] (open top) filled to `depth`, with `bodies` carved out of the
 /// water (fluid particles inside a body or within 0.75 Δx of a body particle are removed),
 /// coupled as [`FluidBodies`] with the added-mass estimates ρ_w `volumes`; the floor and side
-/// walls are also contact planes.
+/// walls are also contact planes. Fluid particles that leave the tank's outer box (splash over
+/// a side wall) are removed ([`FluidBodies::set_domain`]).
 pub fn tank_with_bodies(
     width: f64,
     height: f64,
@@ -99,7 +100,15 @@ pub fn tank_with_bodies(
             material: 0,
         },
     ];
-    FluidBodies::new(particles, normals, kernel, options, sys, added)
+    let mut sim = FluidBodies::new(particles, normals, kernel, options, sys, added)?;
+    // Splash that falls over a side wall has left the tank for good: the domain is the tank's
+    // outer box (open above).
+    let margin = layers as f64 * dx;
+    sim.set_domain(
+        SVector::from([-margin, -margin]),
+        SVector::from([width + margin, f64::INFINITY]),
+    )?;
+    Ok(sim)
 }
 
 /// A free body of `shape` (shape frame) and density `density` with its centre of mass at
@@ -223,6 +232,8 @@ pub struct Trajectory {
     pub particles: usize,
     /// Steps taken.
     pub steps: usize,
+    /// Fluid particles removed for leaving the tank (splash over a side wall).
+    pub removed: usize,
     /// Wall-clock seconds.
     pub wall_s: f64,
 }
@@ -311,11 +322,13 @@ pub fn falling_body(
         samples.push((sim.fluid.time, b.position[0], b.position[1], b.angle()));
         if sim.fluid.time >= next_log {
             log(&format!(
-                "falling {name} D/Δx = {resolution}: t = {:.3} s, y = {:.4} m, θ = {:.3}, dt {:.2e}",
+                "falling {name} D/Δx = {resolution}: t = {:.3} s, x = {:.4} m, y = {:.4} m, θ = {:.3}, dt {:.2e}, {} removed",
                 sim.fluid.time,
+                b.position[0],
                 b.position[1],
                 b.angle(),
-                r.fluid.dt
+                r.fluid.dt,
+                sim.removed
             ));
             next_log += 0.1;
         }
@@ -326,6 +339,7 @@ pub fn falling_body(
         samples,
         particles: sim.fluid.particles.len(),
         steps: sim.fluid.steps,
+        removed: sim.removed,
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -364,10 +378,11 @@ pub fn plot_tank(sim: &FluidBodies<2>, path: &std::path::Path, title: &str) -> R
             f64::NAN
         });
     }
-    let left = if outside > 0 {
-        format!(" ({outside} outside the tank not drawn)")
-    } else {
-        String::new()
+    let left = match (outside, sim.removed) {
+        (0, 0) => String::new(),
+        (0, r) => format!(" ({r} left the tank, removed)"),
+        (o, 0) => format!(" ({o} outside the tank not drawn)"),
+        (o, r) => format!(" ({o} outside the tank not drawn, {r} removed)"),
     };
     let title = format!(
         "{title}, t = {:.3} s: pressure 0 (blue) to {p_max:.0} Pa (red){left}",
