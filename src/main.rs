@@ -133,6 +133,47 @@ enum Validate {
     /// Total-Lagrangian SPH solids against closed forms: plate period, uniaxial/biaxial
     /// compression and tension of a Mohr–Coulomb block, Brazilian test.
     Solid(SolidArgs),
+    /// Flow past a circular cylinder through an open channel (inflow and outflow buffers):
+    /// mean drag, lift amplitude and Strouhal number against Williamson (1988) and the
+    /// published drag bands; recirculation length of a steady wake.
+    Cylinder(CylinderArgs),
+}
+
+#[derive(Args)]
+struct CylinderArgs {
+    /// Reynolds number U D/ν.
+    #[arg(long, default_value_t = 100.0)]
+    re: f64,
+    /// Particles across the cylinder diameter, D/Δx.
+    #[arg(long, default_value_t = 10)]
+    resolution: usize,
+    /// Run each of --resolutions and report the drag's convergence.
+    #[arg(long)]
+    convergence: bool,
+    /// The resolutions D/Δx of --convergence, coarsest to finest.
+    #[arg(long, value_delimiter = ',', default_value = "8,10,12")]
+    resolutions: Vec<usize>,
+    /// Simulated time in D/U (default 150, or 80 for a steady wake, Re < 47).
+    #[arg(long)]
+    end_time: Option<f64>,
+    /// Start of the statistics window in D/U (default 90, or 60 for a steady wake).
+    #[arg(long)]
+    average_from: Option<f64>,
+    /// Channel length in D (inlet to outlet).
+    #[arg(long, default_value_t = 25.0)]
+    length: f64,
+    /// Channel width in D (periodic across the stream).
+    #[arg(long, default_value_t = 20.0)]
+    width: f64,
+    /// Print the result as one JSON object on stdout (progress goes to stderr).
+    #[arg(long)]
+    json: bool,
+    /// Folder for the plots and force histories.
+    #[arg(long, default_value = "out/cylinder")]
+    out: PathBuf,
+    /// Do not draw the PNG plots.
+    #[arg(long)]
+    no_plot: bool,
 }
 
 #[derive(Args)]
@@ -367,6 +408,7 @@ fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Validate(Validate::Solid(args)) => validate_solid(args),
         Command::Validate(Validate::Dambreak(args)) => validate_dambreak(args),
         Command::Validate(Validate::Rigid(args)) => validate_rigid(args),
+        Command::Validate(Validate::Cylinder(args)) => validate_cylinder(args),
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_case(args),
         Command::Check(args) => check_case(args),
@@ -505,6 +547,128 @@ fn validate_solid(args: SolidArgs) -> Result<(), Failure> {
         for f in plot_solid(&report, &args.out).context("plotting")? {
             eprintln!("plot: {}", f.display());
         }
+    }
+    Ok(())
+}
+
+fn validate_cylinder(args: CylinderArgs) -> Result<(), Failure> {
+    use ryushi::validate::cylinder::{
+        CylinderConfig, drag_reference, recirculation_reference, run_cylinder,
+        write_cylinder_outputs,
+    };
+    let resolutions = if args.convergence {
+        args.resolutions.clone()
+    } else {
+        vec![args.resolution]
+    };
+    if resolutions.is_empty() {
+        return Err(bad_input("--resolutions (empty)", "one or more D/Δx"));
+    }
+    if !args.no_plot {
+        create_out_dir(&args.out)?;
+    }
+    let mut reports = Vec::new();
+    for &res in &resolutions {
+        let mut cfg = CylinderConfig::new(args.re, res);
+        cfg.length = args.length;
+        cfg.width = args.width;
+        if let Some(t) = args.end_time {
+            cfg.end_time = t;
+        }
+        if let Some(t) = args.average_from {
+            cfg.average_from = t;
+        } else if args.end_time.is_some() {
+            cfg.average_from = cfg.average_from.min(0.6 * cfg.end_time);
+        }
+        let mut next = 0.0;
+        let (report, flow) = run_cylinder(&cfg, &mut |flow, cd, cl| {
+            let t = flow.sim.time;
+            if t >= next {
+                next += 1.0;
+                let c = flow.sim.open_flow_counts();
+                eprintln!(
+                    "cylinder Re {} D/Δx {}: t = {:.2} D/U, C_D = {:.4}, C_L = {:+.4}, {} fluid particles, step {}",
+                    cfg.re,
+                    res,
+                    t,
+                    cd,
+                    cl,
+                    c.map_or(0, |c| c.fluid),
+                    flow.sim.steps
+                );
+            }
+        })
+        .with_context(|| format!("validate cylinder at D/Δx = {res}"))?;
+        if !args.no_plot {
+            for f in write_cylinder_outputs(&report, &flow, &args.out)
+                .context("writing the cylinder plots")?
+            {
+                eprintln!("wrote {}", f.display());
+            }
+        }
+        reports.push(report);
+    }
+    if args.json {
+        let v = if args.convergence {
+            serde_json::json!({"benchmark": "cylinder_convergence", "re": args.re, "runs": reports})
+        } else {
+            serde_json::to_value(&reports[0]).context("serialising the result")?
+        };
+        println!("{v}");
+        return Ok(());
+    }
+    let drag = drag_reference(args.re);
+    let recirculation = recirculation_reference(args.re);
+    println!(
+        "flow past a cylinder, Re = {}, channel {} D × {} D (periodic across), cylinder 8 D from the inlet",
+        args.re, args.length, args.width
+    );
+    println!(
+        "{:>6} {:>10} {:>8} {:>8} {:>8} {:>9} {:>10} {:>8}",
+        "D/Δx", "particles", "C_D", "C_L amp", "St", "L_r/D", "fluid min–max", "wall s"
+    );
+    for r in &reports {
+        println!(
+            "{:>6} {:>10} {:>8.4} {:>8.4} {:>8.4} {:>9.3} {:>6}–{:<6} {:>8.1}",
+            r.resolution,
+            r.particles,
+            r.cd_mean,
+            r.cl_amp,
+            r.strouhal,
+            r.recirculation_length,
+            r.fluid_min,
+            r.fluid_max,
+            r.wall_s
+        );
+    }
+    let fine = reports.last().expect("one run at least");
+    println!(
+        "reference: St (Williamson 1988) {:.4}{}{}",
+        fine.strouhal_ref,
+        drag.map_or(String::new(), |(a, b)| format!(
+            ", C_D {a:.2}–{b:.2} (reference/cylinder_drag_reference.csv)"
+        )),
+        recirculation.map_or(String::new(), |(a, b)| format!(", L_r/D {a:.2}–{b:.2}"))
+    );
+    if fine.strouhal > 0.0 {
+        println!(
+            "St error {:+.2} % against Williamson",
+            100.0 * (fine.strouhal / fine.strouhal_ref - 1.0)
+        );
+    }
+    if let Some((a, b)) = drag {
+        let mid = 0.5 * (a + b);
+        println!(
+            "C_D error {:+.2} % against the middle of the band",
+            100.0 * (fine.cd_mean / mid - 1.0)
+        );
+    }
+    if reports.len() >= 2 {
+        let (a, b) = (&reports[reports.len() - 2], fine);
+        println!(
+            "C_D change between the two finest resolutions: {:+.2} %",
+            100.0 * (b.cd_mean / a.cd_mean - 1.0)
+        );
     }
     Ok(())
 }

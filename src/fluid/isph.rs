@@ -16,6 +16,10 @@
 //! 2012, Eq. 23), which puts the no-slip condition on the wall surface rather than on the dummy
 //! particles.
 
+mod open;
+
+pub use open::OpenFlowCounts;
+
 use super::free_surface::{FreeSurface, detect_surface, surface_band, surface_normal};
 use super::ppe::{PpeInput, assemble_ppe};
 use super::shifting::{Shifting, fickian_shift};
@@ -223,6 +227,10 @@ pub struct Isph<const D: usize> {
     /// The force of the fluid on each particle of a body (wall particles with a body id) in
     /// the last step; zero elsewhere (see [`Isph::body_particle_forces`]).
     body_force: Vec<SVector<f64, D>>,
+    /// Each particle's role in the open boundaries (all `None` without them).
+    buffer: Vec<open::Buffer>,
+    /// The inflow/outflow boundaries, if any (see [`Isph::set_open_channel`]).
+    open: Option<open::OpenBoundaries>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -293,6 +301,8 @@ impl<const D: usize> Isph<D> {
             band,
             wall_distance: vec![0.0; n],
             body_force: vec![SVector::zeros(); n],
+            buffer: vec![open::Buffer::None; n],
+            open: None,
         })
     }
 
@@ -386,6 +396,7 @@ impl<const D: usize> Isph<D> {
         filter(&mut self.band, keep);
         filter(&mut self.wall_distance, keep);
         filter(&mut self.body_force, keep);
+        filter(&mut self.buffer, keep);
         self.amg = None;
         self.pending_amg = None;
         self.matrix = CsrMatrix::with_columns(0);
@@ -564,7 +575,8 @@ impl<const D: usize> Isph<D> {
         let u_visc: Vec<SVector<f64, D>> = (0..n)
             .into_par_iter()
             .map(|i| {
-                if is_fluid[i] {
+                // Open-boundary buffers carry their own velocity (inflow, frozen outflow).
+                if is_fluid[i] || self.buffer[i] != open::Buffer::None {
                     return p.velocity[i];
                 }
                 match fluid_shepard(graph, kernel, &is_fluid, &p.velocity, i) {
@@ -609,7 +621,9 @@ impl<const D: usize> Isph<D> {
             .collect();
         // Density at the predicted positions, on this step's pairs (walls do not move; the
         // particles of a body move with it).
-        let moves = |j: usize| is_fluid[j] || p.body[j] != NO_BODY;
+        let buffer = &self.buffer;
+        let moves =
+            |j: usize| is_fluid[j] || p.body[j] != NO_BODY || buffer[j] != open::Buffer::None;
         let rho_star: Vec<f64> = (0..n)
             .into_par_iter()
             .map(|i| {
@@ -636,7 +650,7 @@ impl<const D: usize> Isph<D> {
         let u_div: Vec<SVector<f64, D>> = (0..n)
             .into_par_iter()
             .map(|i| {
-                if is_fluid[i] {
+                if is_fluid[i] || buffer[i] != open::Buffer::None {
                     return u_star[i];
                 }
                 fluid_shepard(graph, kernel, &is_fluid, &u_star, i).unwrap_or(u_star[i])
@@ -684,12 +698,13 @@ impl<const D: usize> Isph<D> {
                 .collect(),
             _ => vec![0.0; n],
         };
+        let dirichlet = self.dirichlet_rows(&surface);
         let rhs = assemble_ppe(
             &PpeInput {
                 graph,
                 kernel,
                 is_fluid: &is_fluid,
-                surface: &surface,
+                surface: &dirichlet,
                 surface_pressure: &surface_pressure,
                 laplacian: &ops.laplacian.weights,
                 wall_normal: &self.wall_normal,
@@ -940,6 +955,7 @@ impl<const D: usize> Isph<D> {
         self.band = band;
         self.time += dt;
         self.steps += 1;
+        self.advance_open_boundaries(dt)?;
         phases.rest += t.elapsed().as_secs_f64();
         Ok(StepReport {
             step: self.steps,
@@ -959,6 +975,16 @@ impl<const D: usize> Isph<D> {
 }
 
 impl<const D: usize> Isph<D> {
+    /// The particles whose PPE row is a Dirichlet value: the free surface and the outlet
+    /// buffer (p = 0).
+    fn dirichlet_rows(&self, surface: &[bool]) -> Vec<bool> {
+        surface
+            .iter()
+            .zip(&self.buffer)
+            .map(|(&s, &b)| s || b == open::Buffer::Outlet)
+            .collect()
+    }
+
     /// Which particles are fluid.
     fn fluid_flags(&self) -> Vec<bool> {
         self.particles
@@ -1014,6 +1040,7 @@ impl<const D: usize> Isph<D> {
         let graph = self.search.build(positions)?;
         let is_fluid = self.fluid_flags();
         let StepStencils { surface, ops, .. } = self.stencils(&graph, &is_fluid)?;
+        let surface = self.dirichlet_rows(&surface);
         let n = positions.len();
         let zero_vectors = vec![SVector::<f64, D>::zeros(); n];
         let zeros = vec![0.0; n];

@@ -7,6 +7,8 @@ mod shifting;
 mod state;
 
 pub use free_surface::{FreeSurface, SurfaceCriterion};
-pub use isph::{Isph, IsphOptions, PhaseTimes, PositionUpdate, StepReport, WallPressure};
+pub use isph::{
+    Isph, IsphOptions, OpenFlowCounts, PhaseTimes, PositionUpdate, StepReport, WallPressure,
+};
 pub use shifting::Shifting;
 pub use state::IsphState;

@@ -99,6 +99,24 @@ impl<const D: usize> NeighbourSearch<D> {
         self.periodic.map(|p| p.map(|(a, b)| b - a))
     }
 
+    /// Moves each position into the interval [lower, upper) of every periodic axis by whole
+    /// periods (non-finite coordinates are left for [`NeighbourSearch::build`] to report).
+    pub fn wrap_positions(&self, positions: &mut [SVector<f64, D>]) {
+        for (k, range) in self.periodic.iter().enumerate() {
+            if let Some((lower, upper)) = *range {
+                let period = upper - lower;
+                for x in positions.iter_mut() {
+                    if x[k].is_finite() && !(lower..upper).contains(&x[k]) {
+                        x[k] = lower + (x[k] - lower).rem_euclid(period);
+                        if x[k] >= upper {
+                            x[k] = lower;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// Builds the neighbour graph of `positions`.
     ///
     /// Errors on a non-finite position, or one outside the interval of a periodic axis.

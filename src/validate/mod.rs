@@ -2,6 +2,7 @@
 //! with an exact solution or published data, and reports a table, a JSON object and plots.
 
 pub mod cavity;
+pub mod cylinder;
 pub mod dambreak;
 pub mod functions;
 pub mod operators;

@@ -1,0 +1,572 @@
+//! `ryushi validate cylinder` (issue 6): 2D flow past a fixed circular cylinder of diameter D in
+//! a uniform stream U through an open channel (inflow buffer upstream, outflow buffer
+//! downstream, periodic across), Re = U D/ν. Reports the mean drag coefficient
+//! C_D = F_x/(½ρU²D), the lift amplitude (C_L = F_y/(½ρU²D)), the Strouhal number St = f D/U of
+//! the lift's dominant frequency (NOTES §6.2) against Williamson's relation (Phys. Fluids 31
+//! (1988) 2742: St = −3.3265/Re + 0.1816 + 1.6·10⁻⁴ Re), and for a steady wake the recirculation
+//! length behind the cylinder. Non-dimensional units: D = U = ρ = 1.
+
+use crate::boundary::{Inflow, OpenChannel};
+use crate::fluid::{Isph, IsphOptions};
+use crate::kernel::{Kernel, KernelKind};
+use crate::neighbours::NeighbourGraph;
+use crate::rigid::Shape;
+use crate::scene::{NO_BODY, ParticleKind, Particles, lattice_points};
+use crate::{Error, Result};
+use nalgebra::SVector;
+use serde::Serialize;
+
+/// The flow past a cylinder: geometry, resolution and run length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CylinderConfig {
+    /// Reynolds number U D/ν.
+    pub re: f64,
+    /// Particles across the diameter, D/Δx.
+    pub resolution: usize,
+    /// Channel length from the inlet to the outlet plane, in D.
+    pub length: f64,
+    /// Channel width (the periodic period across the stream), in D.
+    pub width: f64,
+    /// Distance of the cylinder's centre from the inlet plane, in D.
+    pub upstream: f64,
+    /// Simulated time, in D/U.
+    pub end_time: f64,
+    /// The statistics (mean C_D, lift amplitude, Strouhal number) are taken over
+    /// [average_from, end_time], in D/U.
+    pub average_from: f64,
+    /// The cylinder turns at surface speed `kick` U over [1, 6] D/U, then stops: a brief
+    /// asymmetry that starts the shedding of an unstable wake (0 for none).
+    pub kick: f64,
+}
+
+impl CylinderConfig {
+    /// The validation's set-up at `re` and `resolution`: a channel 25 D long and 20 D wide, the
+    /// cylinder 8 D downstream of the inlet; run to 150 D/U with statistics over the last
+    /// 60 D/U (about 10 shedding periods at Re = 100), or to 80 D/U for a steady wake (Re < 47,
+    /// statistics over the last 20 D/U).
+    pub fn new(re: f64, resolution: usize) -> Self {
+        let steady = re < 47.0;
+        let end_time = if steady { 80.0 } else { 150.0 };
+        CylinderConfig {
+            re,
+            resolution,
+            length: 25.0,
+            width: 20.0,
+            upstream: 8.0,
+            end_time,
+            average_from: if steady { 60.0 } else { 90.0 },
+            kick: if steady { 0.0 } else { 0.2 },
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let bad = |what: String, expected: &str| Err(Error::invalid(what, expected));
+        if !(self.re.is_finite() && self.re > 0.0) {
+            return bad(format!("Reynolds number {}", self.re), "a positive number");
+        }
+        if self.resolution < 4 {
+            return bad(
+                format!("resolution D/Δx = {}", self.resolution),
+                "at least 4 particles across the cylinder",
+            );
+        }
+        if !(self.upstream > 1.0 && self.length > self.upstream + 1.0 && self.width > 2.0) {
+            return bad(
+                format!(
+                    "channel {} D × {} D with the cylinder {} D from the inlet",
+                    self.length, self.width, self.upstream
+                ),
+                "the cylinder at least 1 D from the inlet, the outlet and the sides",
+            );
+        }
+        if !(self.end_time > 0.0 && self.average_from >= 0.0 && self.average_from < self.end_time) {
+            return bad(
+                format!(
+                    "statistics over [{}, {}] D/U",
+                    self.average_from, self.end_time
+                ),
+                "0 ≤ average_from < end_time",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct CylinderReport {
+    /// Always `"cylinder"`.
+    pub benchmark: &'static str,
+    /// Reynolds number.
+    pub re: f64,
+    /// D/Δx.
+    pub resolution: usize,
+    /// Mean drag coefficient over the statistics window.
+    pub cd_mean: f64,
+    /// Amplitude of the lift's dominant oscillation over the statistics window (see
+    /// [`dominant_frequency`]; the step-to-step pressure noise of C_L is left out).
+    pub cl_amp: f64,
+    /// St = f D/U of the lift's dominant frequency (0 for a steady wake).
+    pub strouhal: f64,
+    /// Williamson's (1988) St at this Re (for 49 < Re < 178; an extrapolation outside).
+    pub strouhal_ref: f64,
+    /// Recirculation length behind the cylinder over D (0 when there is no reversed flow on
+    /// the wake axis at the end).
+    pub recirculation_length: f64,
+    /// Particles at the end (fluid, buffers and the cylinder).
+    pub particles: usize,
+    /// Fluid particles in the channel at the start and the range over the run.
+    pub fluid_start: usize,
+    /// Fewest fluid particles in the channel during the run.
+    pub fluid_min: usize,
+    /// Most fluid particles in the channel during the run.
+    pub fluid_max: usize,
+    /// Steps taken.
+    pub steps: usize,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// (t, C_D, C_L) after every step.
+    #[serde(skip)]
+    pub history: Vec<(f64, f64, f64)>,
+}
+
+/// Williamson's (1988) universal Strouhal–Reynolds relation for parallel laminar shedding,
+/// St = A/Re + B + C Re with A = −3.3265, B = 0.1816, C = 1.6·10⁻⁴ (valid 49 < Re < 178;
+/// `reference/cylinder_strouhal_williamson1998.csv`).
+pub fn williamson_strouhal(re: f64) -> f64 {
+    -3.3265 / re + 0.1816 + 1.6e-4 * re
+}
+
+/// The published mean drag coefficient band (low, high) for an unbounded 2D cylinder at `re`
+/// from `reference/cylinder_drag_reference.csv`: the literature bands at Re = 20 (2.00–2.09)
+/// and Re = 40 (1.50–1.58), the consensus band at Re = 100 (1.31–1.35) and Braza et al. (1986)
+/// at Re = 200 (1.40, no band: ±0.05 taken); `None` at other Re.
+pub fn drag_reference(re: f64) -> Option<(f64, f64)> {
+    let near = |r: f64| (re - r).abs() < 1e-9;
+    if near(20.0) {
+        Some((2.00, 2.09))
+    } else if near(40.0) {
+        Some((1.50, 1.58))
+    } else if near(100.0) {
+        Some((1.31, 1.35))
+    } else if near(200.0) {
+        Some((1.35, 1.45))
+    } else {
+        None
+    }
+}
+
+/// The published recirculation length band (low, high) over D at `re` (Re = 20: 0.91–0.94,
+/// Re = 40: 2.10–2.35; `reference/cylinder_drag_reference.csv`).
+pub fn recirculation_reference(re: f64) -> Option<(f64, f64)> {
+    if (re - 20.0).abs() < 1e-9 {
+        Some((0.91, 0.94))
+    } else if (re - 40.0).abs() < 1e-9 {
+        Some((2.10, 2.35))
+    } else {
+        None
+    }
+}
+
+/// The flow past a cylinder, built and stepped.
+pub struct CylinderFlow {
+    /// The solver; the cylinder's particles are wall particles with body id 0.
+    pub sim: Isph<2>,
+    /// The configuration.
+    pub config: CylinderConfig,
+    /// Centre of the cylinder.
+    pub centre: SVector<f64, 2>,
+    /// Particle spacing Δx.
+    pub dx: f64,
+}
+
+impl CylinderFlow {
+    /// Builds the channel: a lattice of fluid moving at U over the channel and both buffers,
+    /// periodic across, with the cylinder's particles (those within a kernel support of its
+    /// surface) as fixed walls with outward normals and body id 0.
+    pub fn new(config: &CylinderConfig) -> Result<Self> {
+        config.check()?;
+        let dx = 1.0 / config.resolution as f64;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2)?;
+        let layers = (kernel.support_radius() / dx).ceil() as usize;
+        let buffer = layers as f64 * dx;
+        let along = ((config.length + 2.0 * buffer) / dx).round() as usize;
+        let across = (config.width / dx).round() as usize;
+        let width = across as f64 * dx;
+        let centre = SVector::from([config.upstream, 0.5 * width]);
+        let radius = 0.5;
+        let shape = Shape::Ball { radius };
+        let depth = kernel.support_radius() + 0.5 * dx;
+        let body = shape.particles(dx, &SVector::zeros(), depth)?;
+        let body_points: Vec<SVector<f64, 2>> = body.iter().map(|b| centre + b.offset).collect();
+        let mut p = Particles::<2>::new();
+        let mut normals = Vec::new();
+        let start = SVector::from([-buffer + 0.5 * dx, 0.5 * dx]);
+        for x in lattice_points::<2>(start, dx, [along, across]) {
+            let r = (x - centre).norm();
+            if r < radius + dx {
+                let near = r < radius || body_points.iter().any(|y| (x - y).norm() < 0.75 * dx);
+                if near {
+                    continue;
+                }
+            }
+            let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
+            p.velocity[i] = SVector::from([1.0, 0.0]);
+            normals.push(SVector::zeros());
+        }
+        for (b, x) in body.iter().zip(&body_points) {
+            let i = p.push(*x, ParticleKind::Wall, dx * dx, 1.0);
+            p.body[i] = 0;
+            normals.push(b.normal);
+        }
+        let options = IsphOptions {
+            density: 1.0,
+            viscosity: 1.0 / config.re,
+            ..IsphOptions::default()
+        };
+        let mut sim = Isph::new(p, kernel, options)?;
+        sim.set_wall_normals(normals)?;
+        sim.set_periodic(1, 0.0, width)?;
+        sim.set_open_channel(OpenChannel {
+            axis: 0,
+            inlet: 0.0,
+            outlet: config.length,
+            layers,
+            spacing: dx,
+            inflow: Inflow::Uniform { speed: 1.0 },
+        })?;
+        Ok(CylinderFlow {
+            sim,
+            config: config.clone(),
+            centre,
+            dx,
+        })
+    }
+
+    /// The cylinder's particles.
+    fn cylinder(&self) -> impl Iterator<Item = usize> + '_ {
+        let p = &self.sim.particles;
+        (0..p.len()).filter(move |&i| p.body[i] != NO_BODY)
+    }
+
+    /// One step: sets the cylinder's surface velocity (the kick, or at rest) and steps the
+    /// fluid; returns (C_D, C_L) of the step.
+    pub fn step(&mut self) -> Result<(f64, f64)> {
+        let t = self.sim.time;
+        let spin = if (1.0..6.0).contains(&t) {
+            self.config.kick / 0.5
+        } else {
+            0.0
+        };
+        let ids: Vec<usize> = self.cylinder().collect();
+        for &i in &ids {
+            let r = self.sim.particles.position[i] - self.centre;
+            self.sim.particles.velocity[i] = SVector::from([-spin * r[1], spin * r[0]]);
+        }
+        // The solver keeps the particles inside the periodic width (its open boundaries wrap
+        // them after each step).
+        self.sim.step()?;
+        let f = self.sim.body_particle_forces();
+        let force = ids
+            .iter()
+            .fold(SVector::<f64, 2>::zeros(), |a, &i| a + f[i]);
+        // C = F/(½ ρ U² D) with ρ = U = D = 1.
+        Ok((2.0 * force[0], 2.0 * force[1]))
+    }
+
+    /// The recirculation length over D: the distance from the rear of the cylinder to the
+    /// first point on the wake axis where the kernel-interpolated streamwise velocity turns
+    /// positive again (0 if it is not negative just behind the cylinder).
+    pub fn recirculation_length(&self) -> f64 {
+        let p = &self.sim.particles;
+        let kernel = self.sim.kernel();
+        let support = kernel.support_radius();
+        let rear = self.centre[0] + 0.5;
+        let step = 0.25 * self.dx;
+        let fluid: Vec<usize> = (0..p.len())
+            .filter(|&i| {
+                p.kind[i] == ParticleKind::Fluid
+                    && (p.position[i][1] - self.centre[1]).abs() < support
+                    && p.position[i][0] > rear - support
+            })
+            .collect();
+        let u_at = |x: f64| {
+            let at = SVector::from([x, self.centre[1]]);
+            let (mut s, mut w) = (0.0, 0.0);
+            for &i in &fluid {
+                let r = (p.position[i] - at).norm();
+                if r < support {
+                    let k = kernel.w(r);
+                    s += k * p.velocity[i][0];
+                    w += k;
+                }
+            }
+            if w > 0.0 { s / w } else { f64::NAN }
+        };
+        let mut x = rear + step;
+        let behind = u_at(x);
+        if behind.is_nan() || behind >= 0.0 {
+            return 0.0;
+        }
+        while x < self.config.length {
+            let (a, b) = (u_at(x), u_at(x + step));
+            if b >= 0.0 {
+                // Linear interpolation of the sign change.
+                let s = if b > a { -a / (b - a) } else { 0.0 };
+                return x + s * step - rear;
+            }
+            x += step;
+        }
+        self.config.length - rear
+    }
+
+    /// Vorticity ω = ∂v/∂x − ∂u/∂y of each fluid particle (NaN for the others) from the
+    /// difference form of the SPH gradient ∇u_i = Σ_j V_j (u_j − u_i) ∇_i W_ij, on the last
+    /// step's neighbour graph.
+    pub fn vorticity(&self) -> Vec<f64> {
+        let p = &self.sim.particles;
+        let graph: &NeighbourGraph<2> = self.sim.graph();
+        let kernel = self.sim.kernel();
+        (0..p.len().min(graph.len()))
+            .map(|i| {
+                if p.kind[i] != ParticleKind::Fluid {
+                    return f64::NAN;
+                }
+                let mut w = 0.0;
+                for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
+                    let j = j as usize;
+                    if j >= p.len() {
+                        continue;
+                    }
+                    let g = kernel.gradient(&(-d), d.norm());
+                    let du = p.velocity[j] - p.velocity[i];
+                    w += p.volume[j] * (du[1] * g[0] - du[0] * g[1]);
+                }
+                w
+            })
+            .collect()
+    }
+}
+
+/// The dominant frequency f and its amplitude A (y ≈ mean + A sin(2π f t + φ)) of the samples
+/// (t, y) over their time span: resampled uniformly (linear interpolation), mean removed,
+/// Hann-windowed, the largest bin of the FFT magnitude (rustfft) above the lowest, refined by
+/// a parabola through its neighbours; A = 2 |X(f)| / Σ w_m (the window's coherent gain), which
+/// leaves out the broadband noise that a peak-to-peak range would count. (0, 0) for fewer than
+/// 16 samples or a constant signal.
+pub fn dominant_frequency(samples: &[(f64, f64)]) -> (f64, f64) {
+    use rustfft::{FftPlanner, num_complex::Complex};
+    if samples.len() < 16 {
+        return (0.0, 0.0);
+    }
+    let (t0, t1) = (samples[0].0, samples[samples.len() - 1].0);
+    let n = samples.len().next_power_of_two();
+    let dt = (t1 - t0) / (n - 1) as f64;
+    let mut k = 0;
+    let mut y: Vec<f64> = (0..n)
+        .map(|m| {
+            let t = t0 + m as f64 * dt;
+            while k + 2 < samples.len() && samples[k + 1].0 < t {
+                k += 1;
+            }
+            let (a, b) = (samples[k], samples[k + 1]);
+            let w = if b.0 > a.0 {
+                ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            a.1 + w * (b.1 - a.1)
+        })
+        .collect();
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let mut gain = 0.0;
+    for (m, v) in y.iter_mut().enumerate() {
+        let hann = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * m as f64 / (n - 1) as f64).cos();
+        gain += hann;
+        *v = (*v - mean) * hann;
+    }
+    let mut buf: Vec<Complex<f64>> = y.iter().map(|&v| Complex::new(v, 0.0)).collect();
+    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    let mag: Vec<f64> = buf[..n / 2].iter().map(|c| c.norm()).collect();
+    let Some((peak, &top)) = mag
+        .iter()
+        .enumerate()
+        .skip(1)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+    else {
+        return (0.0, 0.0);
+    };
+    if top <= 1e-12 * mag.iter().sum::<f64>().max(1e-300) || peak + 1 >= mag.len() {
+        return (0.0, 0.0);
+    }
+    let (a, b, c) = (mag[peak - 1], mag[peak], mag[peak + 1]);
+    let denom = a - 2.0 * b + c;
+    let shift = if denom.abs() > 0.0 {
+        (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    // The parabola's vertex height: the peak between the bins.
+    let height = b - 0.25 * (a - c) * shift;
+    ((peak as f64 + shift) / (n as f64 * dt), 2.0 * height / gain)
+}
+
+/// Runs the flow past the cylinder to `config.end_time`, calling `progress(t, c_d, c_l)` after
+/// every step, and returns the statistics over the averaging window.
+pub fn run_cylinder(
+    config: &CylinderConfig,
+    progress: &mut dyn FnMut(&CylinderFlow, f64, f64),
+) -> Result<(CylinderReport, CylinderFlow)> {
+    let start = std::time::Instant::now();
+    let mut flow = CylinderFlow::new(config)?;
+    let fluid_start = flow.sim.open_flow_counts().map_or(0, |c| c.fluid);
+    let (mut fluid_min, mut fluid_max) = (fluid_start, fluid_start);
+    let mut history = Vec::new();
+    while flow.sim.time < config.end_time {
+        let (cd, cl) = flow.step()?;
+        history.push((flow.sim.time, cd, cl));
+        if let Some(c) = flow.sim.open_flow_counts() {
+            fluid_min = fluid_min.min(c.fluid);
+            fluid_max = fluid_max.max(c.fluid);
+        }
+        progress(&flow, cd, cl);
+    }
+    let window: Vec<(f64, f64, f64)> = history
+        .iter()
+        .copied()
+        .filter(|s| s.0 >= config.average_from)
+        .collect();
+    let cd_mean = window.iter().map(|s| s.1).sum::<f64>() / window.len().max(1) as f64;
+    let lift: Vec<(f64, f64)> = window.iter().map(|s| (s.0, s.2)).collect();
+    let (frequency, cl_amp) = dominant_frequency(&lift);
+    // A steady wake's lift is noise about zero: no shedding frequency.
+    let strouhal = if cl_amp > 0.02 { frequency } else { 0.0 };
+    let report = CylinderReport {
+        benchmark: "cylinder",
+        re: config.re,
+        resolution: config.resolution,
+        cd_mean,
+        cl_amp,
+        strouhal,
+        strouhal_ref: williamson_strouhal(config.re),
+        recirculation_length: flow.recirculation_length(),
+        particles: flow.sim.particles.len(),
+        fluid_start,
+        fluid_min,
+        fluid_max,
+        steps: flow.sim.steps,
+        wall_s: start.elapsed().as_secs_f64(),
+        history,
+    };
+    Ok((report, flow))
+}
+
+/// Writes `cylinder_re{Re}_d{D/Δx}_forces.png` (C_D and C_L against t),
+/// `cylinder_re{Re}_d{D/Δx}_vorticity.png` (the vorticity around and behind the cylinder at the
+/// end) and `cylinder_re{Re}_d{D/Δx}_forces.csv` (t, C_D, C_L) into `out`.
+pub fn write_cylinder_outputs(
+    report: &CylinderReport,
+    flow: &CylinderFlow,
+    out: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>> {
+    use crate::io::plot::{
+        LinearPanel, Marker, ParticleField, Series, draw_linear, draw_particle_field,
+    };
+    let tag = format!("cylinder_re{}_d{}", report.re, report.resolution);
+    let mut text = String::from("t,cd,cl\n");
+    for s in &report.history {
+        text.push_str(&format!("{:.6},{:.6e},{:.6e}\n", s.0, s.1, s.2));
+    }
+    let csv = out.join(format!("{tag}_forces.csv"));
+    std::fs::write(&csv, text).map_err(|source| Error::Io {
+        path: csv.clone(),
+        source,
+    })?;
+    let series = |label: &str, pick: &dyn Fn(&(f64, f64, f64)) -> f64, color| Series {
+        label: label.into(),
+        points: report.history.iter().map(|s| (s.0, pick(s))).collect(),
+        color,
+        marker: Marker::Circle,
+        dashed: false,
+    };
+    let forces = out.join(format!("{tag}_forces.png"));
+    draw_linear(
+        &forces,
+        &[
+            LinearPanel {
+                title: format!("Re = {}: drag coefficient", report.re),
+                x_label: "t U/D".into(),
+                y_label: "C_D".into(),
+                series: vec![series("C_D", &|s| s.1, (31, 119, 180))],
+            },
+            LinearPanel {
+                title: format!("Re = {}: lift coefficient", report.re),
+                x_label: "t U/D".into(),
+                y_label: "C_L".into(),
+                series: vec![series("C_L", &|s| s.2, (214, 39, 40))],
+            },
+        ],
+        1400,
+        500,
+    )?;
+    let omega = flow.vorticity();
+    let p = &flow.sim.particles;
+    let (c, half) = (flow.centre, 0.5 * flow.config.width.min(8.0));
+    let (mut points, mut value) = (Vec::new(), Vec::new());
+    for (i, &w) in omega.iter().enumerate() {
+        let x = p.position[i];
+        let inside = x[0] > c[0] - 3.0
+            && x[0] < (c[0] + 2.0 * half + 3.0).min(flow.config.length)
+            && (x[1] - c[1]).abs() < half;
+        if inside && (p.kind[i] == ParticleKind::Fluid || p.body[i] != NO_BODY) {
+            points.push((x[0], x[1]));
+            value.push(w);
+        }
+    }
+    let vort = out.join(format!("{tag}_vorticity.png"));
+    draw_particle_field(
+        &vort,
+        &ParticleField {
+            title: &format!(
+                "Re = {}, D/Δx = {}, t = {:.1} D/U: vorticity −2 (blue) to 2 (red) U/D",
+                report.re, report.resolution, flow.sim.time
+            ),
+            points: &points,
+            value: &value,
+            range: (-2.0, 2.0),
+            size: flow.dx,
+            arrows: &[],
+        },
+        900,
+    )?;
+    Ok(vec![csv, forces, vort])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dominant_frequency_finds_a_noisy_sine() {
+        // y = 0.3 + 0.7 sin(2π 0.165 t) plus a faster, weaker tone, unevenly sampled.
+        let samples: Vec<(f64, f64)> = (0..3000)
+            .map(|k| {
+                let t = 20.0 + 0.02 * k as f64 + 0.004 * ((k * 7919) % 13) as f64 / 13.0;
+                let y = 0.3
+                    + 0.7 * (2.0 * std::f64::consts::PI * 0.165 * t).sin()
+                    + 0.1 * (2.0 * std::f64::consts::PI * 2.3 * t).sin();
+                (t, y)
+            })
+            .collect();
+        let (f, a) = dominant_frequency(&samples);
+        assert!((f / 0.165 - 1.0).abs() < 0.01, "frequency {f}");
+        assert!((a / 0.7 - 1.0).abs() < 0.05, "amplitude {a}");
+        assert_eq!(dominant_frequency(&samples[..10]), (0.0, 0.0));
+    }
+
+    #[test]
+    fn williamson_relation_at_re_100() {
+        // The tabulated value in reference/cylinder_strouhal_williamson1998.csv.
+        assert!((williamson_strouhal(100.0) - 0.16434).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,57 @@
+//! Flow past a cylinder through the open channel (issue 6), coarse and short: at Re = 100 the
+//! wake is unstable, so once the brief kick has ended the lift must keep changing sign at the
+//! shedding frequency (Williamson 1988: St = 0.164), while the inflow and outflow buffers keep
+//! the number of fluid particles bounded.
+
+use ryushi::validate::cylinder::{CylinderConfig, dominant_frequency, run_cylinder};
+
+#[test]
+fn vortex_shedding_starts_and_the_particle_count_stays_bounded() {
+    let mut cfg = CylinderConfig::new(100.0, 5);
+    cfg.length = 16.0;
+    cfg.width = 8.0;
+    cfg.end_time = 40.0;
+    cfg.average_from = 12.0;
+    let (r, _) = run_cylinder(&cfg, &mut |_, _, _| {}).unwrap();
+    // The lift averaged over 1 D/U (its step-to-step pressure noise removed), after the kick.
+    let lift: Vec<(f64, f64)> = r
+        .history
+        .iter()
+        .filter(|s| s.0 >= 8.0)
+        .map(|s| (s.0, s.2))
+        .collect();
+    let smooth: Vec<f64> = lift
+        .iter()
+        .map(|&(t, _)| {
+            let near: Vec<f64> = lift
+                .iter()
+                .filter(|s| (s.0 - t).abs() <= 0.5)
+                .map(|s| s.1)
+                .collect();
+            near.iter().sum::<f64>() / near.len() as f64
+        })
+        .collect();
+    let changes = smooth
+        .windows(2)
+        .filter(|w| w[0].signum() != w[1].signum())
+        .count();
+    // 32 D/U at St ≈ 0.16 is about 5 periods: 10 sign changes.
+    assert!(
+        changes >= 6,
+        "the smoothed lift changed sign {changes} times"
+    );
+    let window: Vec<(f64, f64)> = lift.into_iter().filter(|s| s.0 >= 12.0).collect();
+    let (f, _) = dominant_frequency(&window);
+    assert!(
+        (f / 0.164 - 1.0).abs() < 0.15,
+        "shedding at St = {f:.4} (Williamson: 0.164; coarse D/Δx = 5 and a channel 8 D wide)"
+    );
+    assert!(
+        r.fluid_max <= r.fluid_start + r.fluid_start / 50
+            && r.fluid_min + r.fluid_start / 50 >= r.fluid_start,
+        "fluid particles ranged over {}..{} from {}",
+        r.fluid_min,
+        r.fluid_max,
+        r.fluid_start
+    );
+}
