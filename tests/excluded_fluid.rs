@@ -3,18 +3,18 @@
 //! keep the bodies' particles attached to their bodies and the run going.
 
 use nalgebra::SVector;
-use ryushi::rigid::ContactTable;
+use ryushi::rigid::{ContactTable, FluidBodies};
 use ryushi::scene::{NO_BODY, ParticleKind};
 use ryushi::validate::rigid_fluid::{body, falling_shape, tank_with_bodies};
 
-#[test]
-fn fluid_outside_the_tank_is_removed_and_bodies_keep_their_particles() {
-    let (d, res) = (0.05, 10);
-    let dx = d / res as f64;
+/// The validation's tank (0.3 m × 0.25 m, 0.15 m of water) at Δx = 5 mm with a neutrally
+/// buoyant square (D = 50 mm) at rest in the middle of the water.
+fn tank_with_square() -> FluidBodies<2> {
+    let dx = 0.005;
     let shape = falling_shape("square").unwrap();
     let props = shape.mass_properties(1000.0);
     let b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
-    let mut sim = tank_with_bodies(
+    tank_with_bodies(
         0.3,
         0.25,
         0.15,
@@ -23,8 +23,14 @@ fn fluid_outside_the_tank_is_removed_and_bodies_keep_their_particles() {
         &[props.mass / 1000.0],
         ContactTable::uniform(0.5, 0.3),
     )
-    .unwrap();
-    let count = |sim: &ryushi::rigid::FluidBodies<2>, kind| {
+    .unwrap()
+}
+
+#[test]
+fn fluid_outside_the_tank_is_removed_and_bodies_keep_their_particles() {
+    let dx = 0.005;
+    let mut sim = tank_with_square();
+    let count = |sim: &FluidBodies<2>, kind| {
         let p = &sim.fluid.particles;
         (0..p.len()).filter(|&i| p.kind[i] == kind).count()
     };
@@ -77,19 +83,7 @@ fn fluid_outside_the_tank_is_removed_and_bodies_keep_their_particles() {
 
 #[test]
 fn an_empty_domain_box_is_refused() {
-    let dx = 0.005;
-    let shape = falling_shape("square").unwrap();
-    let b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
-    let mut sim = tank_with_bodies(
-        0.3,
-        0.25,
-        0.15,
-        dx,
-        vec![b],
-        &[0.0025],
-        ContactTable::uniform(0.5, 0.3),
-    )
-    .unwrap();
+    let mut sim = tank_with_square();
     let e = sim
         .set_domain(SVector::from([0.0, 0.0]), SVector::from([0.3, 0.0]))
         .unwrap_err()
