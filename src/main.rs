@@ -214,7 +214,7 @@ struct RigidArgs {
     resolution: usize,
     /// Also run the fluid benchmarks: the floating box (about 4 minutes on 2 cores) and the
     /// falling cylinder, square and L-shape at each of --falling-resolutions (D/Δx = 50 takes
-    /// most of an hour per shape; see the README).
+    /// one to two hours per shape on 2 cores; see the README).
     #[arg(long)]
     fluid: bool,
     /// Only the benchmarks whose name starts with this (e.g. floating, falling_square).
@@ -719,6 +719,27 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
             }
         }
         println!("wall time {:.1} s", report.wall_s);
+    }
+    // A falling body whose run stopped (a failed step) has its trajectory up to there in the
+    // outputs; the command still fails.
+    let stopped: Vec<String> = report
+        .trajectories
+        .iter()
+        .filter_map(|t| {
+            t.stopped.as_ref().map(|why| {
+                let end = t.samples.last().map_or(0.0, |s| s.0);
+                format!(
+                    "falling {} at D/Δx = {} stopped at t = {end:.4} s: {why}",
+                    t.name, t.resolution
+                )
+            })
+        })
+        .collect();
+    if !stopped.is_empty() {
+        return Err(Failure {
+            code: 1,
+            error: anyhow::anyhow!("validate rigid: {}", stopped.join("; ")),
+        });
     }
     Ok(())
 }

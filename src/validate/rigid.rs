@@ -420,6 +420,11 @@ pub fn run_rigid(
                     format!("D/dx={} fluid particles removed", r.resolution),
                     r.removed as f64,
                 ));
+                if r.stopped.is_some() {
+                    let end = r.samples.last().map_or(0.0, |s| s.0);
+                    res.details
+                        .push((format!("D/dx={} STOPPED at t (s)", r.resolution), end));
+                }
             }
             plot_trajectories(&runs, out, &full)?;
             trajectories.extend(runs);

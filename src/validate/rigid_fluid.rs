@@ -234,6 +234,9 @@ pub struct Trajectory {
     pub steps: usize,
     /// Fluid particles removed for leaving the tank (splash over a side wall).
     pub removed: usize,
+    /// Why the run stopped before the end time (a failed step), if it did; the samples then
+    /// end at the last good step.
+    pub stopped: Option<String>,
     /// Wall-clock seconds.
     pub wall_s: f64,
 }
@@ -263,7 +266,8 @@ pub fn falling_shape(name: &str) -> Result<Shape<2>> {
 /// 0.02 m + D/2 above the water in a tank 0.3 m × 0.25 m with 0.15 m of water (the lecture's
 /// tank; depth, density and release height ours), at `resolution` particles across D; runs to
 /// `end_time` (1 s). With `snapshots`, writes `falling_NAME_DR_tT.png` there at
-/// [`SNAPSHOT_TIMES`] (see [`plot_tank`]).
+/// [`SNAPSHOT_TIMES`] (see [`plot_tank`]). A step that fails stops the run: the trajectory up to
+/// the last good step is returned with the reason in [`Trajectory::stopped`].
 pub fn falling_body(
     name: &str,
     resolution: usize,
@@ -306,8 +310,20 @@ pub fn falling_body(
     let mut samples = vec![(0.0, centre[0], centre[1], 0.0)];
     let mut next_log = 0.0;
     let mut next_snapshot = 0;
+    let mut stopped = None;
     while sim.fluid.time < end_time {
-        let r = sim.step()?;
+        let r = match sim.step() {
+            Ok(r) => r,
+            // A failed step (a blow-up) stops the run; what it ran so far is kept.
+            Err(e) => {
+                log(&format!(
+                    "falling {name} D/Δx = {resolution}: stopped at t = {:.4} s: {e}",
+                    sim.fluid.time
+                ));
+                stopped = Some(e.to_string());
+                break;
+            }
+        };
         if let Some(dir) = snapshots {
             while next_snapshot < SNAPSHOT_TIMES.len()
                 && sim.fluid.time >= SNAPSHOT_TIMES[next_snapshot]
@@ -340,6 +356,7 @@ pub fn falling_body(
         particles: sim.fluid.particles.len(),
         steps: sim.fluid.steps,
         removed: sim.removed,
+        stopped,
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
