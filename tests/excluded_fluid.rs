@@ -3,9 +3,9 @@
 //! keep the bodies' particles attached to their bodies and the run going.
 
 use nalgebra::SVector;
-use ryushi::rigid::{ContactTable, FluidBodies};
+use ryushi::rigid::FluidBodies;
 use ryushi::scene::{NO_BODY, ParticleKind};
-use ryushi::validate::rigid_fluid::{body, falling_shape, tank_with_bodies};
+use ryushi::validate::rigid_fluid::{body, falling_shape, falling_tank};
 
 /// The validation's tank (0.3 m × 0.25 m, 0.15 m of water) at Δx = 5 mm with a neutrally
 /// buoyant square (D = 50 mm) at rest in the middle of the water.
@@ -14,16 +14,7 @@ fn tank_with_square() -> FluidBodies<2> {
     let shape = falling_shape("square").unwrap();
     let props = shape.mass_properties(1000.0);
     let b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
-    tank_with_bodies(
-        0.3,
-        0.25,
-        0.15,
-        dx,
-        vec![b],
-        &[props.mass / 1000.0],
-        ContactTable::uniform(0.5, 0.3),
-    )
-    .unwrap()
+    falling_tank(b, props.mass / 1000.0, dx).unwrap()
 }
 
 #[test]

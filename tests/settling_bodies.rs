@@ -3,9 +3,8 @@
 //! grows, and a body denser than water that lands on the floor stays there.
 
 use nalgebra::{SVector, Vector3};
-use ryushi::rigid::ContactTable;
 use ryushi::scene::ParticleKind;
-use ryushi::validate::rigid_fluid::{body, falling_body, falling_shape, tank_with_bodies};
+use ryushi::validate::rigid_fluid::{body, falling_body, falling_shape, falling_tank};
 
 /// A neutrally buoyant square (D = 50 mm, 10 particles across) in the middle of the water,
 /// released spinning at 5 rad/s. Before the corrector's pairwise wall pressure took one body
@@ -19,16 +18,7 @@ fn spinning_square_in_water_never_gains_energy() {
     let props = shape.mass_properties(1000.0);
     let mut b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
     b.angular_velocity = Vector3::new(0.0, 0.0, 5.0);
-    let mut sim = tank_with_bodies(
-        0.3,
-        0.25,
-        0.15,
-        dx,
-        vec![b],
-        &[props.mass / 1000.0],
-        ContactTable::uniform(0.5, 0.3),
-    )
-    .unwrap();
+    let mut sim = falling_tank(b, props.mass / 1000.0, dx).unwrap();
     let energy = |sim: &ryushi::rigid::FluidBodies<2>| {
         let p = &sim.fluid.particles;
         let fluid: f64 = (0..p.len())

@@ -111,6 +111,24 @@ pub fn tank_with_bodies(
     Ok(sim)
 }
 
+/// The falling bodies' tank, 0.3 m × 0.25 m with 0.15 m of water (see [`falling_body`]), at
+/// spacing `dx` with the one body `b` (of volume `volume`, for its added-mass estimate) and
+/// the falling bodies' contact law (e = 0.5, μ = 0.3).
+pub fn falling_tank(b: RigidBody<2>, volume: f64, dx: f64) -> Result<FluidBodies<2>> {
+    tank_with_bodies(
+        FALLING_TANK.0,
+        FALLING_TANK.1,
+        FALLING_TANK.2,
+        dx,
+        vec![b],
+        &[volume],
+        ContactTable::uniform(0.5, 0.3),
+    )
+}
+
+/// Width, height and water depth (m) of the falling bodies' tank.
+const FALLING_TANK: (f64, f64, f64) = (0.3, 0.25, 0.15);
+
 /// A free body of `shape` (shape frame) and density `density` with its centre of mass at
 /// `centre`, resolved at `dx`.
 pub fn body(
@@ -275,7 +293,8 @@ pub fn falling_body(
     snapshots: Option<&std::path::Path>,
     log: &mut dyn FnMut(&str),
 ) -> Result<Trajectory> {
-    let (w, h, depth, d, rho_b) = (0.3, 0.25, 0.15, 0.05, 1500.0);
+    let (w, _, depth) = FALLING_TANK;
+    let (d, rho_b) = (0.05, 1500.0);
     let dx = d / resolution as f64;
     let shape = falling_shape(name)?;
     // Centre of mass above the tank centre; the L's offset centroid keeps its bounding box
@@ -298,15 +317,7 @@ pub fn falling_body(
     let b = body(&shape, rho_b, dx, centre)?;
     let start = std::time::Instant::now();
     let volume = props.mass / rho_b;
-    let mut sim = tank_with_bodies(
-        w,
-        h,
-        depth,
-        dx,
-        vec![b],
-        &[volume],
-        ContactTable::uniform(0.5, 0.3),
-    )?;
+    let mut sim = falling_tank(b, volume, dx)?;
     let mut samples = vec![(0.0, centre[0], centre[1], 0.0)];
     let mut next_log = 0.0;
     let mut next_snapshot = 0;
