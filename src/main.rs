@@ -195,6 +195,10 @@ struct CylinderArgs {
     /// Channel width in D (periodic across the stream).
     #[arg(long, default_value_t = 20.0)]
     width: f64,
+    /// No-slip on the cylinder in the viscous term: pairwise (linear extrapolation through the
+    /// wall per pair, Morris et al. 1997) or adami (wall velocity 2U_w − ũ, Adami et al. 2012).
+    #[arg(long, default_value = "pairwise")]
+    wall_velocity: String,
     /// Print the result as one JSON object on stdout (progress goes to stderr).
     #[arg(long)]
     json: bool,
@@ -603,6 +607,16 @@ fn validate_cylinder(args: CylinderArgs) -> Result<(), Failure> {
         let mut cfg = CylinderConfig::new(args.re, res);
         cfg.length = args.length;
         cfg.width = args.width;
+        cfg.pairwise_wall_velocity = match args.wall_velocity.as_str() {
+            "adami" => false,
+            "pairwise" => true,
+            other => {
+                return Err(bad_input(
+                    format!("--wall-velocity {other}"),
+                    "adami or pairwise",
+                ));
+            }
+        };
         if let Some(t) = args.end_time {
             cfg.end_time = t;
         }

@@ -1,7 +1,7 @@
 //! Flow past a cylinder through the open channel (issue 6), coarse and short: at Re = 100 the
 //! wake is unstable, so once the brief kick has ended the lift must keep changing sign at the
 //! shedding frequency (Williamson 1988: St = 0.164), while the inflow and outflow buffers keep
-//! the number of fluid particles bounded.
+//! the number of fluid particles bounded, and the drag must stay positive at every step.
 
 use ryushi::validate::cylinder::{CylinderConfig, dominant_frequency, run_cylinder};
 
@@ -13,6 +13,20 @@ fn vortex_shedding_starts_and_the_particle_count_stays_bounded() {
     cfg.end_time = 40.0;
     cfg.average_from = 12.0;
     let (r, _) = run_cylinder(&cfg, &mut |_, _, _| {}).unwrap();
+    // The stream pushes the cylinder downstream at every step once the impulsive start is
+    // over (at Re = 100 the drag oscillates by a few % about its mean). The open boundaries
+    // renumber the particles as they create and delete them: a force summed over stale
+    // indices read zero or a fraction of the drag on such steps.
+    let weakest = r
+        .history
+        .iter()
+        .filter(|s| s.0 >= 1.0)
+        .map(|s| s.1)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        weakest > 0.5,
+        "the drag coefficient fell to {weakest:.3} in a step"
+    );
     // The lift averaged over 1 D/U (its step-to-step pressure noise removed), after the kick.
     let lift: Vec<(f64, f64)> = r
         .history

@@ -444,7 +444,8 @@ impl<const D: usize> Isph<D> {
     /// pressure part the momentum-conserving pair form (Monaghan 1992, Eq. 3.3, with ρ = ρ₀)
     /// with the PPE's wall pressure p_a, the viscous part minus the viscous acceleration the
     /// pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
-    /// al. wall velocity). Summed over a body it is the fluid force whose integral over a
+    /// al. wall velocity, or with wall distances the pairwise extrapolation of
+    /// [`Isph::set_wall_distances`], and ν the pair's viscosity at the wall). Summed over a body it is the fluid force whose integral over a
     /// submerged body at rest is the buoyancy ρ₀ g V: the body–body pairs that would complete
     /// −Σ_a V_a ∇p_a cancel in pairs.
     pub fn body_particle_forces(&self) -> &[SVector<f64, D>] {
@@ -645,7 +646,7 @@ impl<const D: usize> Isph<D> {
         let variable = opts.rheology.iter().any(|m| m.is_some());
         let implicit = opts.viscous_solve == ViscousSolve::Implicit;
         let mut viscous_iterations = 0;
-        let (u_star, nu) = if !(variable || implicit) {
+        let (u_star, nu, nu_at_wall) = if !(variable || implicit) {
             let lap_u = if self.wall_distance.iter().any(|&d| d > 0.0) {
                 let (wd, wn, h) = (&self.wall_distance, &self.wall_normal, kernel.h());
                 graph.par_map_rows(&ops.laplacian.weights, |i, nb, w| {
@@ -657,8 +658,9 @@ impl<const D: usize> Isph<D> {
                             let j = j as usize;
                             let nj = wn[j];
                             let diff = if !is_fluid[j] && wd[j] > 0.0 && nj.norm_squared() > 0.0 {
-                                // Distance of i from the wall plane of j: (x_j − x_i)·n − d_j.
-                                let di = (dij.dot(&nj) - wd[j]).max(0.25 * h);
+                                // Distance of i from the wall plane of j: |(x_j − x_i)·n| − d_j
+                                // (either orientation of the normal).
+                                let di = (dij.dot(&nj).abs() - wd[j]).max(0.25 * h);
                                 (p.velocity[i] - p.velocity[j]) * -(1.0 + wd[j] / di)
                             } else {
                                 u_visc[j] - p.velocity[i]
@@ -679,7 +681,7 @@ impl<const D: usize> Isph<D> {
                     }
                 })
                 .collect();
-            (u_star, vec![opts.viscosity; n])
+            (u_star, vec![opts.viscosity; n], vec![opts.viscosity; n])
         } else {
             let input = viscous::ViscousInput {
                 graph,
@@ -692,12 +694,13 @@ impl<const D: usize> Isph<D> {
                 wall_distance: &self.wall_distance,
                 wall_normal: &self.wall_normal,
             };
-            let (nu, grads) = viscous::viscosity_field(
+            let viscous::Viscosities { nu, at_wall, grads } = viscous::viscosity_field(
                 &input,
                 &opts.rheology,
                 &p.material,
                 &p.pressure,
                 rho0,
+                &opts.gravity,
                 opts.viscosity,
             );
             let mut source = if variable && opts.viscous_form == ViscousForm::FullStress {
@@ -715,6 +718,7 @@ impl<const D: usize> Isph<D> {
                 let solved = viscous::implicit_predictor(
                     &input,
                     &nu,
+                    &at_wall,
                     &source,
                     dt,
                     &opts.krylov,
@@ -735,7 +739,7 @@ impl<const D: usize> Isph<D> {
                 viscous_iterations = info.iterations;
                 u
             } else {
-                let acc = viscous::viscous_acceleration(&input, &nu);
+                let acc = viscous::viscous_acceleration(&input, &nu, &at_wall);
                 (0..n)
                     .into_par_iter()
                     .map(|i| {
@@ -747,7 +751,7 @@ impl<const D: usize> Isph<D> {
                     })
                     .collect()
             };
-            (u_star, nu)
+            (u_star, nu, at_wall)
         };
         // Density at the predicted positions, on this step's pairs (walls do not move; the
         // particles of a body move with it).
@@ -1058,7 +1062,8 @@ impl<const D: usize> Isph<D> {
                 &pressure,
                 &ops.laplacian.weights,
                 &u_visc,
-                &nu,
+                &nu_at_wall,
+                (&self.wall_distance, &self.wall_normal, kernel.h()),
             );
         }
         let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());
@@ -1336,6 +1341,7 @@ fn body_forces<const D: usize>(
     laplacian: &[f64],
     u_visc: &[SVector<f64, D>],
     viscosity: &[f64],
+    (wall_distance, wall_normal, h): (&[f64], &[SVector<f64, D>], f64),
 ) -> Vec<SVector<f64, D>> {
     (0..p.len())
         .into_par_iter()
@@ -1359,7 +1365,16 @@ fn body_forces<const D: usize>(
                 let row = graph.neighbours_of(i);
                 if let Some(k) = row.iter().position(|&j| j as usize == a) {
                     let c = laplacian[graph.pair_range(i).start + k];
-                    f -= (u_visc[a] - p.velocity[i]) * (p.mass[i] * viscosity[i] * c);
+                    // As the predictor saw it: with a known wall distance the pairwise
+                    // extrapolation through the wall (Morris et al. 1997), else ũ_a.
+                    let (wd, na) = (wall_distance[a], wall_normal[a]);
+                    let diff = if wd > 0.0 && na.norm_squared() > 0.0 {
+                        let di = (d.dot(&na).abs() - wd).max(0.25 * h);
+                        (p.velocity[a] - p.velocity[i]) * (1.0 + wd / di)
+                    } else {
+                        u_visc[a] - p.velocity[i]
+                    };
+                    f -= diff * (p.mass[i] * viscosity[i] * c);
                 }
             }
             f

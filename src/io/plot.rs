@@ -353,7 +353,7 @@ pub struct ParticleField<'a> {
     pub arrows: &'a [Arrow],
 }
 
-/// Draws `field` into a PNG of about `pixels` × `pixels`.
+/// Draws `field` into a PNG `pixels` wide, as high as equal scales on both axes need.
 pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> Result<()> {
     let ParticleField {
         title,
@@ -364,14 +364,19 @@ pub fn draw_particle_field(path: &Path, field: &ParticleField, pixels: u32) -> R
         arrows,
     } = *field;
     register_font();
-    let root = BitMapBackend::new(path, (pixels, pixels + 40)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
     let (x0, x1) = points
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (y0, y1) = points
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    // Equal scales on both axes: the plotting area (the image less the caption, margins and
+    // label areas: 65 px across, about 90 px down) has the data's aspect ratio.
+    let aspect = ((y1 - y0 + 2.0 * size) / (x1 - x0 + 2.0 * size)).clamp(0.1, 10.0);
+    let aspect = if aspect.is_finite() { aspect } else { 1.0 };
+    let height = ((f64::from(pixels.max(66) - 65) * aspect).round() as u32).max(50) + 90;
+    let root = BitMapBackend::new(path, (pixels, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(10)

@@ -37,6 +37,12 @@ pub struct CylinderConfig {
     /// The cylinder turns at surface speed `kick` U over [1, 6] D/U, then stops: a brief
     /// asymmetry that starts the shedding of an unstable wake (0 for none).
     pub kick: f64,
+    /// No-slip on the cylinder in the viscous term by the pairwise linear extrapolation
+    /// through the wall (Morris, Fox & Zhu 1997, Eq. 29; [`Isph::set_wall_distances`]) rather
+    /// than the Adami et al. (2012) wall velocity 2U_w − ũ. The default: with the Shepard
+    /// average ũ the wall shear is too weak and the steady wake at Re = 40 too long (D/Δx = 5:
+    /// L_r/D = 2.54 against 2.25 pairwise, references 2.13–2.35).
+    pub pairwise_wall_velocity: bool,
 }
 
 impl CylinderConfig {
@@ -56,6 +62,7 @@ impl CylinderConfig {
             end_time,
             average_from: if steady { 60.0 } else { 90.0 },
             kick: if steady { 0.0 } else { 0.2 },
+            pairwise_wall_velocity: true,
         }
     }
 
@@ -226,6 +233,14 @@ impl CylinderFlow {
         };
         let mut sim = Isph::new(p, kernel, options)?;
         sim.set_wall_normals(normals)?;
+        if config.pairwise_wall_velocity {
+            // Each cylinder particle's depth below the surface (floored so that the outermost
+            // layer, which may sit on the surface, still counts as a wall with a distance).
+            let fluid = sim.particles.len() - body.len();
+            let mut d = vec![0.0; fluid];
+            d.extend(body.iter().map(|b| b.depth.max(1e-3 * dx)));
+            sim.set_wall_distances(d)?;
+        }
         sim.set_periodic(1, 0.0, width)?;
         sim.set_open_channel(OpenChannel {
             axis: 0,
@@ -266,10 +281,12 @@ impl CylinderFlow {
         // The solver keeps the particles inside the periodic width (its open boundaries wrap
         // them after each step).
         self.sim.step()?;
+        // The open boundaries create and delete particles in the step, which renumbers them:
+        // the cylinder's particles are found again in the new order.
         let f = self.sim.body_particle_forces();
-        let force = ids
-            .iter()
-            .fold(SVector::<f64, 2>::zeros(), |a, &i| a + f[i]);
+        let force = self
+            .cylinder()
+            .fold(SVector::<f64, 2>::zeros(), |a, i| a + f[i]);
         // C = F/(½ ρ U² D) with ρ = U = D = 1.
         Ok((2.0 * force[0], 2.0 * force[1]))
     }

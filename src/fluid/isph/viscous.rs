@@ -69,10 +69,30 @@ pub(super) struct ViscousInput<'a, const D: usize> {
     pub wall_normal: &'a [SVector<f64, D>],
 }
 
+/// The viscosities of a step (see [`viscosity_field`]).
+pub(super) struct Viscosities<const D: usize> {
+    /// ν_i of each particle (walls: the Shepard average of their fluid neighbours').
+    pub nu: Vec<f64>,
+    /// The pair viscosity of each fluid particle towards the walls: its law at the pressure of
+    /// the wall surface (0 elsewhere).
+    pub at_wall: Vec<f64>,
+    /// ∇u_k (k = 0..D) of uⁿ at every particle.
+    pub grads: Vec<Vec<SVector<f64, D>>>,
+}
+
 /// The kinematic viscosity ν_i = μ_app(γ̇_i, p_i)/ρ₀ of each fluid particle (`models[m]` for a
 /// particle of material m, the Newtonian `newtonian` ν where there is none), extended to the
 /// wall particles as the Shepard average of their fluid neighbours' (zero gradient across the
 /// wall), and the velocity gradients ∇u_k of uⁿ (the wall velocities mirrored) it came from.
+///
+/// Towards a wall the pair stands for the stress on the wall surface, so a pressure-dependent
+/// law (Mohr–Coulomb, μ(I)) is evaluated there: at p_i + ρ₀ g·s δ_i, the fluid particle's
+/// pressure carried hydrostatically over its distance δ_i = |d_ij·n_j| − d_j from the surface
+/// of its nearest wall neighbour j with a known distance d_j (s the unit normal towards the
+/// wall), as the pairwise wall pressure of the corrector does. On a floor a Coulomb material
+/// then feels the friction μ p_w of the whole weight above the floor: a layer one particle
+/// thick has p_i = ρ₀ g Δx/2 at its centre, half of its weight per area. Without wall distances
+/// it is the particle's own ν_i.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn viscosity_field<const D: usize>(
     input: &ViscousInput<D>,
@@ -80,22 +100,49 @@ pub(super) fn viscosity_field<const D: usize>(
     material: &[u16],
     pressure: &[f64],
     density: f64,
+    gravity: &SVector<f64, D>,
     newtonian: f64,
-) -> (Vec<f64>, Vec<Vec<SVector<f64, D>>>) {
+) -> Viscosities<D> {
     let grads = velocity_gradients(input);
     let n = input.velocity.len();
-    let fluid_nu: Vec<f64> = (0..n)
+    let law = |i: usize, p: f64| match models.get(material[i] as usize).copied().flatten() {
+        Some(m) => m.apparent_viscosity(shear_rate(&grads, i), p) / density,
+        None => newtonian,
+    };
+    let (fluid_nu, at_wall): (Vec<f64>, Vec<f64>) = (0..n)
         .into_par_iter()
         .map(|i| {
             if !input.is_fluid[i] {
-                return 0.0;
+                return (0.0, 0.0);
             }
-            match models.get(material[i] as usize).copied().flatten() {
-                Some(m) => m.apparent_viscosity(shear_rate(&grads, i), pressure[i]) / density,
-                None => newtonian,
+            let own = law(i, pressure[i]);
+            // The nearest wall surface among the neighbours with a known distance.
+            let mut nearest: Option<(f64, SVector<f64, D>)> = None;
+            for (&j, d) in input
+                .graph
+                .neighbours_of(i)
+                .iter()
+                .zip(input.graph.displacements_of(i))
+            {
+                let j = j as usize;
+                if distance_pair(input, j) {
+                    let nj = input.wall_normal[j];
+                    let along = d.dot(&nj);
+                    let depth = (along.abs() - input.wall_distance[j]).max(0.0);
+                    if nearest.is_none_or(|(best, _)| depth < best) {
+                        nearest = Some((depth, nj * along.signum()));
+                    }
+                }
             }
+            let wall = match nearest {
+                Some((depth, towards)) => {
+                    law(i, pressure[i] + density * gravity.dot(&towards) * depth)
+                }
+                None => own,
+            };
+            (own, wall)
         })
-        .collect();
+        .unzip();
     let nu = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -118,7 +165,7 @@ pub(super) fn viscosity_field<const D: usize>(
             if sw > 0.0 { s / sw } else { newtonian }
         })
         .collect();
-    (nu, grads)
+    Viscosities { nu, at_wall, grads }
 }
 
 /// ∇u_k (k = 0..D) at every particle with the step's gradient stencil, Σ_j g_ij (ũ_j − u_i).
@@ -165,10 +212,11 @@ pub(super) fn shear_rate<const D: usize>(grads: &[Vec<SVector<f64, D>>], i: usiz
 }
 
 /// The pair viscosity of fluid particle i and neighbour j: the harmonic mean for two fluid
-/// particles, ν_i towards a wall.
-fn pair_viscosity(nu: &[f64], is_fluid: &[bool], i: usize, j: usize) -> f64 {
+/// particles, i's viscosity at the wall surface towards a wall (`at_wall`, see
+/// [`viscosity_field`]).
+fn pair_viscosity(nu: &[f64], at_wall: &[f64], is_fluid: &[bool], i: usize, j: usize) -> f64 {
     if !is_fluid[j] {
-        return nu[i];
+        return at_wall[i];
     }
     let s = nu[i] + nu[j];
     if s > 0.0 {
@@ -192,7 +240,7 @@ fn distance_factor<const D: usize>(
     dij: &SVector<f64, D>,
 ) -> f64 {
     let (wd, nj) = (input.wall_distance[j], input.wall_normal[j]);
-    let di = (dij.dot(&nj) - wd).max(0.25 * input.kernel.h());
+    let di = (dij.dot(&nj).abs() - wd).max(0.25 * input.kernel.h());
     1.0 + wd / di
 }
 
@@ -223,6 +271,7 @@ pub(super) fn transposed_term<const D: usize>(
 pub(super) fn viscous_acceleration<const D: usize>(
     input: &ViscousInput<D>,
     nu: &[f64],
+    at_wall: &[f64],
 ) -> Vec<SVector<f64, D>> {
     let g = input.graph;
     let (u, uv, fluid) = (input.velocity, input.u_visc, input.is_fluid);
@@ -235,7 +284,7 @@ pub(super) fn viscous_acceleration<const D: usize>(
             .zip(g.displacements_of(i))
             .fold(SVector::zeros(), |acc, ((&j, c), dij)| {
                 let j = j as usize;
-                let nu_ij = pair_viscosity(nu, fluid, i, j);
+                let nu_ij = pair_viscosity(nu, at_wall, fluid, i, j);
                 let diff = if distance_pair(input, j) {
                     (u[j] - u[i]) * distance_factor(input, j, dij)
                 } else {
@@ -261,6 +310,7 @@ pub(super) enum ImplicitFailure {
 pub(super) fn implicit_predictor<const D: usize>(
     input: &ViscousInput<D>,
     nu: &[f64],
+    at_wall: &[f64],
     source: &[SVector<f64, D>],
     dt: f64,
     krylov: &KrylovOptions,
@@ -284,7 +334,7 @@ pub(super) fn implicit_predictor<const D: usize>(
             entries.push((i, 0.0));
             for ((&j, cij), dij) in nb.iter().zip(c).zip(disp) {
                 let j = j as usize;
-                let a = pair_viscosity(nu, fluid, i, j) * cij * dt;
+                let a = pair_viscosity(nu, at_wall, fluid, i, j) * cij * dt;
                 if distance_pair(input, j) {
                     let f = distance_factor(input, j, dij);
                     diag += a * f;

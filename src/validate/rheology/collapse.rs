@@ -193,17 +193,18 @@ pub fn build_collapse(cfg: &CollapseConfig) -> Result<Isph<2>> {
         p.push(x, ParticleKind::Fluid, dx * dx, cfg.density);
     }
     let mut normals = vec![SVector::<f64, 2>::zeros(); p.len()];
-    for w in box_walls::<2>(
-        SVector::zeros(),
-        SVector::from([length, 1.2 * height + 4.0 * dx]),
-        dx,
-        layers,
-    ) {
+    let mut distances = vec![0.0; p.len()];
+    let top = 1.2 * height + 4.0 * dx;
+    let inner = SVector::from([length, top]);
+    for w in box_walls::<2>(SVector::zeros(), inner, dx, layers) {
         if w.face == (1, true) {
             continue;
         }
         p.push(w.position, ParticleKind::Wall, dx * dx, cfg.density);
         normals.push(w.normal);
+        // Distance from the tank's inside (to a face, or to the corner point at a corner).
+        let nearest = SVector::from([w.position[0].clamp(0.0, length), w.position[1].max(0.0)]);
+        distances.push((w.position - nearest).norm());
     }
     let speed = (2.0 * GRAVITY * height).sqrt();
     let options = IsphOptions {
@@ -227,6 +228,9 @@ pub fn build_collapse(cfg: &CollapseConfig) -> Result<Isph<2>> {
     };
     let mut sim = Isph::new(p, kernel, options)?;
     sim.set_wall_normals(normals)?;
+    // No-slip by the pairwise extrapolation through the wall, and the floor's friction from the
+    // pressure at the floor (see `Isph::set_wall_distances`).
+    sim.set_wall_distances(distances)?;
     Ok(sim)
 }
 
