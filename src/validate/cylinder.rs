@@ -478,7 +478,8 @@ pub fn run_cylinder(
     Ok((report, flow))
 }
 
-/// Writes `cylinder_re{Re}_d{D/Δx}_forces.png` (C_D and C_L against t),
+/// Writes `cylinder_re{Re}_d{D/Δx}_forces.png` (C_D and C_L against t from 2 D/U, with their
+/// means over 1 D/U),
 /// `cylinder_re{Re}_d{D/Δx}_vorticity.png` (the vorticity around and behind the cylinder at the
 /// end) and `cylinder_re{Re}_d{D/Δx}_forces.csv` (t, C_D, C_L) into `out`.
 pub fn write_cylinder_outputs(
@@ -499,12 +500,43 @@ pub fn write_cylinder_outputs(
         path: csv.clone(),
         source,
     })?;
+    // After the impulsive start (whose first steps' force dwarfs the rest): each step, and the
+    // mean over the surrounding 1 D/U (the step-to-step pressure noise, with the period of the
+    // inlet's particle columns, averaged out).
+    let shown: Vec<(f64, f64, f64)> = report
+        .history
+        .iter()
+        .copied()
+        .filter(|s| s.0 >= 2.0)
+        .collect();
     let series = |label: &str, pick: &dyn Fn(&(f64, f64, f64)) -> f64, color| Series {
         label: label.into(),
-        points: report.history.iter().map(|s| (s.0, pick(s))).collect(),
+        points: shown.iter().map(|s| (s.0, pick(s))).collect(),
         color,
         marker: Marker::Circle,
         dashed: false,
+    };
+    let smooth = |label: &str, pick: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let (mut lo, mut hi, mut sum) = (0, 0, 0.0);
+        let mut points = Vec::with_capacity(shown.len());
+        for s in &shown {
+            while hi < shown.len() && shown[hi].0 <= s.0 + 0.5 {
+                sum += pick(&shown[hi]);
+                hi += 1;
+            }
+            while shown[lo].0 < s.0 - 0.5 {
+                sum -= pick(&shown[lo]);
+                lo += 1;
+            }
+            points.push((s.0, sum / (hi - lo) as f64));
+        }
+        Series {
+            label: label.into(),
+            points,
+            color: (0, 0, 0),
+            marker: Marker::Circle,
+            dashed: false,
+        }
     };
     let forces = out.join(format!("{tag}_forces.png"));
     draw_linear(
@@ -514,13 +546,19 @@ pub fn write_cylinder_outputs(
                 title: format!("Re = {}: drag coefficient", report.re),
                 x_label: "t U/D".into(),
                 y_label: "C_D".into(),
-                series: vec![series("C_D", &|s| s.1, (31, 119, 180))],
+                series: vec![
+                    series("C_D", &|s| s.1, (31, 119, 180)),
+                    smooth("mean over 1 D/U", &|s| s.1),
+                ],
             },
             LinearPanel {
                 title: format!("Re = {}: lift coefficient", report.re),
                 x_label: "t U/D".into(),
                 y_label: "C_L".into(),
-                series: vec![series("C_L", &|s| s.2, (214, 39, 40))],
+                series: vec![
+                    series("C_L", &|s| s.2, (214, 39, 40)),
+                    smooth("mean over 1 D/U", &|s| s.2),
+                ],
             },
         ],
         1400,
