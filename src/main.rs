@@ -607,16 +607,7 @@ fn validate_cylinder(args: CylinderArgs) -> Result<(), Failure> {
         let mut cfg = CylinderConfig::new(args.re, res);
         cfg.length = args.length;
         cfg.width = args.width;
-        cfg.pairwise_wall_velocity = match args.wall_velocity.as_str() {
-            "adami" => false,
-            "pairwise" => true,
-            other => {
-                return Err(bad_input(
-                    format!("--wall-velocity {other}"),
-                    "adami or pairwise",
-                ));
-            }
-        };
+        cfg.pairwise_wall_velocity = pairwise_wall_velocity(&args.wall_velocity)?;
         if let Some(t) = args.end_time {
             cfg.end_time = t;
         }
@@ -1166,16 +1157,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
             ));
         }
     };
-    cfg.pairwise_wall_velocity = match args.wall_velocity.as_str() {
-        "adami" => false,
-        "pairwise" => true,
-        other => {
-            return Err(bad_input(
-                format!("--wall-velocity {other}"),
-                "adami or pairwise",
-            ));
-        }
-    };
+    cfg.pairwise_wall_velocity = pairwise_wall_velocity(&args.wall_velocity)?;
     if args.no_shifting {
         cfg.shifting = None;
     }
@@ -1355,6 +1337,18 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// `--wall-velocity`: `pairwise` (Morris et al. 1997) is true, `adami` false.
+fn pairwise_wall_velocity(flag: &str) -> Result<bool, Failure> {
+    match flag {
+        "adami" => Ok(false),
+        "pairwise" => Ok(true),
+        other => Err(bad_input(
+            format!("--wall-velocity {other}"),
+            "adami or pairwise",
+        )),
+    }
 }
 
 /// A bad command-line value: exit code 2 with what was given and what is allowed.
