@@ -656,14 +656,12 @@ impl<const D: usize> Isph<D> {
                         .zip(disp)
                         .fold(SVector::zeros(), |acc, ((&j, c), dij)| {
                             let j = j as usize;
-                            let nj = wn[j];
-                            let diff = if !is_fluid[j] && wd[j] > 0.0 && nj.norm_squared() > 0.0 {
-                                // Distance of i from the wall plane of j: |(x_j − x_i)·n| − d_j
-                                // (either orientation of the normal).
-                                let di = (dij.dot(&nj).abs() - wd[j]).max(0.25 * h);
-                                (p.velocity[i] - p.velocity[j]) * -(1.0 + wd[j] / di)
-                            } else {
-                                u_visc[j] - p.velocity[i]
+                            let wall = (!is_fluid[j])
+                                .then(|| viscous::morris_factor(dij, &wn[j], wd[j], h))
+                                .flatten();
+                            let diff = match wall {
+                                Some(f) => (p.velocity[j] - p.velocity[i]) * f,
+                                None => u_visc[j] - p.velocity[i],
                             };
                             acc + diff * *c
                         })
@@ -1367,12 +1365,10 @@ fn body_forces<const D: usize>(
                     let c = laplacian[graph.pair_range(i).start + k];
                     // As the predictor saw it: with a known wall distance the pairwise
                     // extrapolation through the wall (Morris et al. 1997), else ũ_a.
-                    let (wd, na) = (wall_distance[a], wall_normal[a]);
-                    let diff = if wd > 0.0 && na.norm_squared() > 0.0 {
-                        let di = (d.dot(&na).abs() - wd).max(0.25 * h);
-                        (p.velocity[a] - p.velocity[i]) * (1.0 + wd / di)
-                    } else {
-                        u_visc[a] - p.velocity[i]
+                    let diff = match viscous::morris_factor(d, &wall_normal[a], wall_distance[a], h)
+                    {
+                        Some(f) => (p.velocity[a] - p.velocity[i]) * f,
+                        None => u_visc[a] - p.velocity[i],
                     };
                     f -= diff * (p.mass[i] * viscosity[i] * c);
                 }

@@ -133,6 +133,15 @@ pub struct ViscosityModel {
 }
 
 impl ViscosityModel {
+    /// Whether the apparent viscosity depends on the pressure (a friction law: Mohr–Coulomb's
+    /// yield stress c + p tan φ, μ(I)'s μ(I) p).
+    pub fn depends_on_pressure(&self) -> bool {
+        matches!(
+            self.rheology,
+            Rheology::MohrCoulomb { .. } | Rheology::MuI { .. }
+        )
+    }
+
     /// A Newtonian fluid of dynamic viscosity μ.
     pub fn newtonian(viscosity: f64) -> Self {
         ViscosityModel {

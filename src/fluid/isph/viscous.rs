@@ -116,6 +116,14 @@ pub(super) fn viscosity_field<const D: usize>(
                 return (0.0, 0.0);
             }
             let own = law(i, pressure[i]);
+            let frictional = models
+                .get(material[i] as usize)
+                .copied()
+                .flatten()
+                .is_some_and(|m| m.depends_on_pressure());
+            if !frictional {
+                return (own, own);
+            }
             // The nearest wall surface among the neighbours with a known distance.
             let mut nearest: Option<(f64, SVector<f64, D>)> = None;
             for (&j, d) in input
@@ -240,8 +248,23 @@ fn distance_factor<const D: usize>(
     dij: &SVector<f64, D>,
 ) -> f64 {
     let (wd, nj) = (input.wall_distance[j], input.wall_normal[j]);
-    let di = (dij.dot(&nj).abs() - wd).max(0.25 * input.kernel.h());
-    1.0 + wd / di
+    morris_factor(dij, &nj, wd, input.kernel.h()).unwrap_or(1.0)
+}
+
+/// The Morris, Fox & Zhu (1997, Eq. 29) factor 1 + d_w/d_i of a fluid–wall pair at
+/// displacement `d` (either sign), for the wall particle's normal `n` (either orientation) and
+/// distance `wd` from the wall surface: d_i = |d·n| − d_w, the fluid particle's distance from the
+/// surface, floored at h/4. `None` where the wall's distance or normal is unknown.
+pub(super) fn morris_factor<const D: usize>(
+    d: &SVector<f64, D>,
+    n: &SVector<f64, D>,
+    wd: f64,
+    h: f64,
+) -> Option<f64> {
+    (wd > 0.0 && n.norm_squared() > 0.0).then(|| {
+        let di = (d.dot(n).abs() - wd).max(0.25 * h);
+        1.0 + wd / di
+    })
 }
 
 /// The explicit part (∇u)ᵀ∇ν of the variable-viscosity term: component k is
