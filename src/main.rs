@@ -146,7 +146,7 @@ enum Validate {
 #[derive(Args)]
 struct RheologyArgs {
     /// Cases to run (comma-separated): bingham_poiseuille, herschel_bulkley_poiseuille,
-    /// granular_collapse, or all.
+    /// granular_collapse, vertical_cut, or all.
     #[arg(long, value_delimiter = ',', default_value = "all")]
     case: Vec<String>,
     /// Fluid particles across the channel.
@@ -158,6 +158,16 @@ struct RheologyArgs {
     /// Aspect ratios H₀/L₀ of the granular columns.
     #[arg(long, value_delimiter = ',', default_value = "0.5,1,2,4,8")]
     aspects: Vec<f64>,
+    /// Particles across the vertical cut's height.
+    #[arg(long, default_value_t = 20)]
+    cut_resolution: usize,
+    /// The lowest and highest cut heights of the sweep, in c/γ (the critical height is then
+    /// bisected between them).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [3.0, 5.0])]
+    cut_heights: Vec<f64>,
+    /// Bisections of the cut's critical height.
+    #[arg(long, default_value_t = 4)]
+    cut_bisections: usize,
     /// Print the results as one JSON object on stdout (progress goes to stderr).
     #[arg(long)]
     json: bool,
@@ -805,7 +815,7 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
             other => {
                 return Err(bad_input(
                     format!("--case {other}"),
-                    "bingham_poiseuille, herschel_bulkley_poiseuille, granular_collapse or all",
+                    "bingham_poiseuille, herschel_bulkley_poiseuille, granular_collapse, vertical_cut or all",
                 ));
             }
         }
@@ -822,7 +832,40 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
     }
     let mut channels = Vec::new();
     let mut collapses = Vec::new();
+    let mut cut = None;
     for name in names {
+        if name == "vertical_cut" {
+            use ryushi::validate::rheology::vertical_cut::{
+                CutConfig, CutFlowConfig, run_vertical_cut,
+            };
+            let (low, high) = (args.cut_heights[0], args.cut_heights[1]);
+            if !(low > 0.0 && low < high && high.is_finite()) {
+                return Err(bad_input(
+                    format!("--cut-heights {low},{high}"),
+                    "two heights in c/γ, 0 < low < high",
+                ));
+            }
+            let cfg = CutConfig {
+                per_height: args.cut_resolution,
+                ..CutConfig::default()
+            };
+            let out = (!args.no_plot).then_some(args.out.as_path());
+            let report = run_vertical_cut(
+                &cfg,
+                &CutFlowConfig::default(),
+                (low, high, args.cut_bisections),
+                out,
+                &mut |line| eprintln!("{line}"),
+            )
+            .with_context(|| {
+                format!(
+                    "validate rheology vertical_cut --cut-resolution {}",
+                    args.cut_resolution
+                )
+            })?;
+            cut = Some(report);
+            continue;
+        }
         if name == "granular_collapse" {
             for &a in &args.aspects {
                 let cfg = collapse_case(a, args.collapse_resolution);
@@ -886,6 +929,9 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
             v["name"] = serde_json::json!(format!("granular_collapse_a{}", r.aspect));
             v["measured"] = serde_json::json!(r.runout);
             results.push(v);
+        }
+        if let Some(c) = &cut {
+            results.push(serde_json::to_value(c).context("serialising the result")?);
         }
         let v = serde_json::json!({"benchmark": "rheology", "results": results});
         println!("{v}");
@@ -961,6 +1007,25 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
             );
         }
     }
+    if !args.json {
+        if let Some(c) = &cut {
+            print_vertical_cut(c);
+        }
+    }
+    if let Some(c) = cut.as_ref().filter(|c| !c.passes()) {
+        return Err(Failure {
+            code: 1,
+            error: anyhow::anyhow!(
+                "vertical cut: stands at the lowest height {}, fails at the highest {}, critical height {:.3} c/γ ({:+.1} % from {:.2}; limit {:.0} %)",
+                c.stands_at_low,
+                c.fails_at_high,
+                c.measured,
+                100.0 * c.error,
+                c.expected,
+                100.0 * ryushi::validate::rheology::vertical_cut::CUT_TOLERANCE
+            ),
+        });
+    }
     if let Some(r) = channels.iter().find(|r| r.linf_error > CHANNEL_TOLERANCE) {
         return Err(Failure {
             code: 1,
@@ -989,6 +1054,60 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
         });
     }
     Ok(())
+}
+
+/// The vertical cut's sweep, critical height and flow as a table.
+fn print_vertical_cut(c: &ryushi::validate::rheology::vertical_cut::CutReport) {
+    use ryushi::validate::rheology::vertical_cut::{
+        CRITICAL_STABILITY_NUMBER, LOWER_BOUND_STABILITY_NUMBER,
+    };
+    println!(
+        "vertical cut (φ = 0 TLSPH soil, {} particles across H)",
+        c.per_height
+    );
+    println!(
+        "{:>12} {:>8} {:>14} {:>16} {:>9} {:>7} {:>8}",
+        "H (c/γ)", "result", "crest / H", "at full g / H", "yielded", "steps", "wall s"
+    );
+    let mut runs = c.sweep.runs.clone();
+    runs.sort_by(|a, b| a.height.total_cmp(&b.height));
+    for o in &runs {
+        println!(
+            "{:>12.4} {:>8} {:>14.5} {:>16.5} {:>8.0}% {:>7} {:>8.1}",
+            o.height,
+            if o.failed { "fails" } else { "stands" },
+            o.crest_displacement,
+            o.crest_at_full_gravity,
+            100.0 * o.yielded_fraction,
+            o.steps,
+            o.wall_s
+        );
+    }
+    println!(
+        "critical height {:.3} c/γ (between {:.4} and {:.4}); limit analysis {:.2} (Taylor 1948, Chen 1975) with Pastor's lower bound {:.2}: {:+.1} %",
+        c.measured,
+        c.sweep.bracket.0,
+        c.sweep.bracket.1,
+        CRITICAL_STABILITY_NUMBER,
+        LOWER_BOUND_STABILITY_NUMBER,
+        100.0 * c.error
+    );
+    if let Some(f) = &c.flow {
+        println!(
+            "after the phase change of the highest cut: {} particles became fluid, {} frozen; flowed {:.3} s ({} steps), run-out {:.3} H beyond the face, {}; fluid mass error {:.1e}",
+            f.converted,
+            f.frozen,
+            f.sim_time,
+            f.steps,
+            f.runout,
+            if f.stopped {
+                "came to rest"
+            } else {
+                "still moving at the time limit"
+            },
+            f.mass_error
+        );
+    }
 }
 
 fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {

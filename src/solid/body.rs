@@ -237,6 +237,16 @@ impl<const D: usize> Solid<D> {
         Ok(())
     }
 
+    /// Sets the body force per unit mass from the next step on (e.g. gravity ramped on slowly
+    /// so that a body settles quasi-statically under its own weight).
+    pub fn set_gravity(&mut self, gravity: SVector<f64, D>) -> Result<()> {
+        if gravity.iter().any(|g| !g.is_finite()) {
+            return Err(Error::invalid("non-finite gravity", "a finite vector"));
+        }
+        self.options.gravity = gravity;
+        Ok(())
+    }
+
     /// Particle masses m_i = ρ₀ V⁰_i.
     pub fn mass(&self) -> &[f64] {
         &self.mass

@@ -11,16 +11,19 @@
 //! | [`forces`] | momentum balance with the first Piola–Kirchhoff stress, hourglass control |
 //! | [`boundary`] | clamps, rigid platens (frictionless contact or bonded) with reactions, surface pressures |
 //! | [`body`] | the body ([`Solid`]) and its explicit step with Δt = CFL · h / c_p |
+//! | [`phase_change`] | failed solid particles into fluid particles, the rest into walls (NOTES §5.4) |
 
 pub mod body;
 pub mod boundary;
 pub mod deformation;
 pub mod forces;
 pub mod material;
+pub mod phase_change;
 pub mod reference;
 
 pub use body::{Solid, SolidOptions};
 pub use boundary::{Platen, PlatenContact, SurfaceLoad, face_particles, smooth_ramp};
 pub use deformation::material_gradient;
 pub use material::{DpMatching, Elastic, J2, MaterialState, MohrCoulomb, SolidMaterial, YieldMode};
+pub use phase_change::{FailureMeasure, PhaseChanged, solid_to_fluid};
 pub use reference::{Reference, SolidGradient};

@@ -1,9 +1,11 @@
 //! `ryushi validate rheology` (issue 9): non-Newtonian fluids against closed forms and
 //! published laws. So far the steady channel flows of a Bingham and a Herschel–Bulkley fluid
-//! ([`poiseuille`]) and the collapse of granular columns ([`collapse`]).
+//! ([`poiseuille`]), the collapse of granular columns ([`collapse`]) and the vertical cut in a
+//! cohesive TLSPH soil that fails, changes phase and flows ([`vertical_cut`]).
 
 pub mod collapse;
 pub mod poiseuille;
+pub mod vertical_cut;
 
 use crate::Result;
 use crate::io::plot::{LinearPanel, Marker, Series, draw_linear};
@@ -12,10 +14,11 @@ use poiseuille::{ChannelConfig, ChannelResult, analytic_velocity};
 use std::path::{Path, PathBuf};
 
 /// The cases `validate rheology` knows, in the order it runs them.
-pub const CASES: [&str; 3] = [
+pub const CASES: [&str; 4] = [
     "bingham_poiseuille",
     "herschel_bulkley_poiseuille",
     "granular_collapse",
+    "vertical_cut",
 ];
 
 /// The largest relative run-out error the granular collapses accept (issue 9).
