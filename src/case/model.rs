@@ -48,8 +48,8 @@ pub struct Case {
     /// The material of the first fluid region (its density is the ISPH reference density ρ₀).
     pub fluid: FluidMaterial,
     /// The fluid materials of the fluid regions, in order of first use (names and materials):
-    /// a fluid particle's `material` index is its position here (walls take 0). All of one
-    /// density. Empty for a solid case.
+    /// a fluid particle's `material` index is its position here (walls take 0). Each is
+    /// incompressible at its own density. Empty for a solid case.
     pub fluid_materials: Vec<(String, FluidMaterial)>,
     /// Regions, in file order.
     pub regions: Vec<RegionSpec>,

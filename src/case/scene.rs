@@ -110,6 +110,7 @@ pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
     };
     IsphOptions {
         density: case.fluid.density,
+        material_density: case_densities(case),
         viscosity: case.fluid.viscosity,
         rheology: case_rheology(case),
         viscous_solve: case.solver.viscous_solve,
@@ -127,6 +128,23 @@ pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
         free_surface,
         ..IsphOptions::default()
     }
+}
+
+/// The [`IsphOptions::material_density`] of a case, by fluid material index
+/// ([`Case::fluid_materials`]): empty when every fluid material has the density of the first
+/// (`case.fluid`), else every material's density.
+pub fn case_densities(case: &Case) -> Vec<Option<f64>> {
+    if case
+        .fluid_materials
+        .iter()
+        .all(|(_, m)| m.density == case.fluid.density)
+    {
+        return Vec::new();
+    }
+    case.fluid_materials
+        .iter()
+        .map(|(_, m)| Some(m.density))
+        .collect()
 }
 
 /// The [`IsphOptions::rheology`] of a case, by fluid material index
@@ -246,7 +264,13 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
                 hi[k] = hi[k].max(c[k]);
             }
             let x = lattice.point(&c);
-            let i = particles.push(vec_d(&x), kind, volume, rho0);
+            // A fluid particle has its material's density (several fluids of different
+            // densities: `IsphOptions::material_density`), a wall the first fluid's.
+            let rho = match case.fluid_materials.get(usize::from(r.material)) {
+                Some((_, m)) if kind == ParticleKind::Fluid => m.density,
+                _ => rho0,
+            };
+            let i = particles.push(vec_d(&x), kind, volume, rho);
             particles.velocity[i] = match (&case.open, r.kind) {
                 // The buffers start with the inflow profile (the solver sets the inlet's again
                 // when it opens the channel; the outlet's is kept until it is deleted).

@@ -592,17 +592,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             match fluid_materials.iter().position(|(n, _)| n == mname) {
                 Some(k) => material_index = k as u16,
                 None => {
-                    if let Some((first, f)) = fluid_materials.first()
-                        && f.density != m.density
-                    {
-                        c.push(
-                            format!("{key}.material"),
-                            format!(
-                                "`{mname}` has density {} kg/m³ but `{first}` of an earlier fluid region {} kg/m³: several fluid densities are not supported yet (the ISPH pressure equation has one reference density); expected fluid materials of one density",
-                                m.density, f.density
-                            ),
-                        );
-                    } else if fluid_materials.len() >= usize::from(u16::MAX) {
+                    if fluid_materials.len() >= usize::from(u16::MAX) {
                         c.push(
                             format!("{key}.material"),
                             "one fluid material too many: expected fewer than 65535",

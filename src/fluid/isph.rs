@@ -42,8 +42,14 @@ use std::time::Instant;
 /// Physical and numerical settings of the ISPH solver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IsphOptions<const D: usize> {
-    /// Reference density ρ₀ (kg/m³).
+    /// Reference density ρ₀ (kg/m³): of the wall particles' volumes (V = m/ρ₀) and of every
+    /// fluid material without an entry in `material_density`.
     pub density: f64,
+    /// Reference densities by fluid material (kg/m³): a fluid particle of material m is
+    /// incompressible at `material_density[m]`, or at `density` where that entry is missing or
+    /// `None` (several fluids of different densities: see `Isph::rest_density`). Empty by
+    /// default.
+    pub material_density: Vec<Option<f64>>,
     /// Kinematic viscosity ν (m²/s).
     pub viscosity: f64,
     /// Body force per unit mass g (m/s²).
@@ -118,6 +124,7 @@ impl<const D: usize> Default for IsphOptions<D> {
     fn default() -> Self {
         IsphOptions {
             density: 1000.0,
+            material_density: Vec::new(),
             viscosity: 1e-6,
             gravity: SVector::zeros(),
             alpha: 0.01,
@@ -280,6 +287,17 @@ impl<const D: usize> Isph<D> {
             }
         }
         options.conditioning.validate()?;
+        if let Some((m, rho)) = options
+            .material_density
+            .iter()
+            .enumerate()
+            .find_map(|(m, r)| r.filter(|r| !(r.is_finite() && *r > 0.0)).map(|r| (m, r)))
+        {
+            return Err(Error::invalid(
+                format!("ISPH density of material {m} = {rho}"),
+                "a positive finite density (kg/m³)",
+            ));
+        }
         for (m, model) in options.rheology.iter().enumerate() {
             if let Some(model) = model {
                 model.validate(&format!("rheology of material {m}"))?;
@@ -301,10 +319,22 @@ impl<const D: usize> Isph<D> {
         let search = NeighbourSearch::new(kernel.support_radius())?;
         let graph = search.build(&particles.position)?;
         let n = particles.len();
-        let reference_density =
-            reference_densities(&particles, &graph, &kernel, options.free_surface.is_some());
+        let rest = rest_densities(&particles, &options);
+        let reference_density = reference_densities(
+            &particles,
+            &rest,
+            options.density,
+            &graph,
+            &kernel,
+            options.free_surface.is_some(),
+        );
         let (surface, band) = {
-            let volume: Vec<f64> = particles.mass.iter().map(|m| m / options.density).collect();
+            let volume: Vec<f64> = particles
+                .mass
+                .iter()
+                .zip(&rest)
+                .map(|(m, r)| m / r)
+                .collect();
             let is_fluid: Vec<bool> = particles
                 .kind
                 .iter()
@@ -312,7 +342,7 @@ impl<const D: usize> Isph<D> {
                 .collect();
             surface_and_band(&options, &graph, &kernel, &volume, &is_fluid)
         };
-        let viscosity = initial_viscosity(&particles, &options);
+        let viscosity = initial_viscosity(&particles, &options, &rest);
         Ok(Isph {
             particles,
             time: 0.0,
@@ -343,6 +373,16 @@ impl<const D: usize> Isph<D> {
     /// arrangement). All false without [`IsphOptions::free_surface`].
     pub fn free_surface(&self) -> &[bool] {
         &self.surface
+    }
+
+    /// Each particle's reference density ρ₀,i (kg/m³): its fluid material's
+    /// ([`IsphOptions::material_density`], else [`IsphOptions::density`]) for a fluid particle,
+    /// [`IsphOptions::density`] for a wall. With several densities the PPE is
+    /// ∇·(ρ₀,i/ρ ∇p) = (ρ₀,i/Δt) ∇·u* + α (ρ_ref,i − ρ*_i)/Δt², its pair weights scaled by
+    /// ρ₀,i·½(1/ρ₀,i + 1/ρ₀,j) (the mean of 1/ρ across the pair, which keeps the flux
+    /// ∇p/ρ continuous through an interface), and the corrector is u = u* − Δt ∇p/ρ₀,i.
+    pub fn rest_density(&self) -> Vec<f64> {
+        rest_densities(&self.particles, &self.options)
     }
 
     /// Each particle's reference density ρ_ref,i, the target of the α term of the PPE
@@ -565,7 +605,7 @@ impl<const D: usize> Isph<D> {
         let mut phases = PhaseTimes::default();
         let n = self.particles.len();
         let opts = self.options.clone();
-        let rho0 = opts.density;
+        let rest = rest_densities(&self.particles, &opts);
         let dt = self.next_dt();
         if !(dt.is_finite() && dt > 0.0) {
             return Err(Error::invalid(
@@ -697,7 +737,7 @@ impl<const D: usize> Isph<D> {
                 &opts.rheology,
                 &p.material,
                 &p.pressure,
-                rho0,
+                &rest,
                 &opts.gravity,
                 opts.viscosity,
             );
@@ -772,7 +812,7 @@ impl<const D: usize> Isph<D> {
                     } else {
                         SVector::zeros()
                     };
-                    rho += p.mass[j] * kernel.w((d + move_j - move_i).norm());
+                    rho += p.mass[j] * (rest[i] / rest[j]) * kernel.w((d + move_j - move_i).norm());
                 }
                 rho
             })
@@ -825,7 +865,7 @@ impl<const D: usize> Isph<D> {
                     }
                     let half = 0.5 * volume[i].powf(1.0 / D as f64);
                     let facing_up = -opts.gravity.dot(&normals[i]) / g;
-                    rho0 * g * half * ((facing_up - 0.3) / 0.4).clamp(0.0, 1.0)
+                    rest[i] * g * half * ((facing_up - 0.3) / 0.4).clamp(0.0, 1.0)
                 })
                 .collect(),
             _ => vec![0.0; n],
@@ -844,7 +884,7 @@ impl<const D: usize> Isph<D> {
                 u_star: &u_star,
                 rho_star: &rho_star,
                 div_star: &div_star,
-                density: rho0,
+                rest_density: &rest,
                 alpha: opts.alpha,
                 reference_density: &self.reference_density,
                 band: &band,
@@ -913,6 +953,19 @@ impl<const D: usize> Isph<D> {
 
         // Corrector, positions, shifting, diagnostics.
         let t = Instant::now();
+        // With several densities each fluid pair's pressure difference is scaled as in the
+        // PPE's rows, by β_ij = ½(1 + ρ₀,i/ρ₀,j): the corrector's Δt ∇p/ρ₀,i is then the flux
+        // Σ_j g_ij (p_j − p_i) ½(1/ρ₀,i + 1/ρ₀,j) whose divergence the PPE made vanish. (A
+        // pair across a resting interface, Δx/2 deep on each side of it, then sees
+        // 1.125 g Δx instead of g Δx at a density ratio of 2; unscaled it saw 1.5 g Δx.)
+        let several = rest.iter().any(|&r| r != opts.density);
+        let beta = |i: usize, j: usize| {
+            if several && is_fluid[i] && is_fluid[j] {
+                0.5 * (1.0 + rest[i] / rest[j])
+            } else {
+                1.0
+            }
+        };
         let grad_p = if opts.wall_pressure == WallPressure::Pairwise {
             // p_w seen from fluid particle i: its own pressure carried to the wall particle
             // along the normal with the projection's Neumann condition (see WallPressure).
@@ -941,13 +994,20 @@ impl<const D: usize> Isph<D> {
                             let dn = d.dot(&nj);
                             let approach = (u_star[i] - uj).dot(&nj);
                             pressure[i]
-                                + rho0 / dt * approach * dn
-                                + rho0 * opts.gravity.dot(&(d - nj * dn))
+                                + rest[i] / dt * approach * dn
+                                + rest[i] * opts.gravity.dot(&(d - nj * dn))
                         } else {
                             pressure[j]
                         };
-                        acc + *g * (pj - pressure[i])
+                        acc + *g * ((pj - pressure[i]) * beta(i, j))
                     })
+            })
+        } else if several {
+            graph.par_map_rows(&ops.gradient.weights, |i, nb, w| {
+                nb.iter().zip(w).fold(SVector::zeros(), |acc, (&j, g)| {
+                    let j = j as usize;
+                    acc + *g * ((pressure[j] - pressure[i]) * beta(i, j))
+                })
             })
         } else {
             ops.gradient.apply(graph, &pressure)
@@ -962,7 +1022,7 @@ impl<const D: usize> Isph<D> {
                 graph,
                 &ops.gradient.weights,
                 |i| is_fluid[i] && band[i] && !surface[i],
-                opts.gravity * rho0,
+                |i| opts.gravity * rest[i],
                 grad_p,
             )
         } else {
@@ -972,7 +1032,7 @@ impl<const D: usize> Isph<D> {
             .into_par_iter()
             .map(|i| {
                 if is_fluid[i] {
-                    u_star[i] - grad_p[i] * (dt / rho0)
+                    u_star[i] - grad_p[i] * (dt / rest[i])
                 } else {
                     p.velocity[i]
                 }
@@ -1145,11 +1205,13 @@ impl<const D: usize> Isph<D> {
     /// and [`GradientStencil::use_standard_rows`](crate::operators::GradientStencil::use_standard_rows)).
     fn stencils(&self, graph: &NeighbourGraph<D>, is_fluid: &[bool]) -> Result<StepStencils<D>> {
         let opts = &self.options;
+        let rest = rest_densities(&self.particles, opts);
         let volume: Vec<f64> = self
             .particles
             .mass
             .iter()
-            .map(|m| m / opts.density)
+            .zip(&rest)
+            .map(|(m, r)| m / r)
             .collect();
         let (surface, band) = surface_and_band(opts, graph, &self.kernel, &volume, is_fluid);
         let input = StencilInput::new(graph, &self.kernel, &volume)?.with_active(is_fluid)?;
@@ -1200,7 +1262,7 @@ impl<const D: usize> Isph<D> {
                 u_star: &zero_vectors,
                 rho_star: &zeros,
                 div_star: &zeros,
-                density: self.options.density,
+                rest_density: &rest_densities(&self.particles, &self.options),
                 alpha: 0.0,
                 reference_density: &zeros,
                 band: &vec![false; n],
@@ -1219,7 +1281,7 @@ impl<const D: usize> Isph<D> {
     }
 }
 
-/// Adds to each row i of `grad` with `rows(i)` the part of the uniform gradient `c` that
+/// Adds to each row i of `grad` with `rows(i)` the part of the uniform gradient `c(i)` that
 /// the row's weights miss: c − Σ_j g_ij ((x_j − x_i)·c). The row then computes
 /// Σ_j g_ij (φ_j − φ_i) of φ − c·x plus the exact gradient c of c·x — exact for any field that
 /// differs from c·x by a constant, whatever the support. With c = ρ₀ g this makes hydrostatic
@@ -1230,13 +1292,14 @@ fn hydrostatic_completion<const D: usize>(
     graph: &NeighbourGraph<D>,
     weights: &[SVector<f64, D>],
     rows: impl Fn(usize) -> bool + Sync,
-    c: SVector<f64, D>,
+    c: impl Fn(usize) -> SVector<f64, D> + Sync,
     mut grad: Vec<SVector<f64, D>>,
 ) -> Vec<SVector<f64, D>> {
     grad.par_iter_mut().enumerate().for_each(|(i, g)| {
         if !rows(i) {
             return;
         }
+        let c = c(i);
         let seen = weights[graph.pair_range(i)]
             .iter()
             .zip(graph.displacements_of(i))
@@ -1289,6 +1352,7 @@ fn mean_body_normal<const D: usize>(
 fn initial_viscosity<const D: usize>(
     particles: &Particles<D>,
     options: &IsphOptions<D>,
+    rest: &[f64],
 ) -> Vec<f64> {
     (0..particles.len())
         .map(|i| {
@@ -1299,7 +1363,7 @@ fn initial_viscosity<const D: usize>(
                 .flatten();
             match model {
                 Some(m) if particles.kind[i] == ParticleKind::Fluid => {
-                    m.apparent_viscosity(0.0, particles.pressure[i]) / options.density
+                    m.apparent_viscosity(0.0, particles.pressure[i]) / rest[i]
                 }
                 _ => options.viscosity,
             }
@@ -1481,8 +1545,11 @@ impl<const D: usize> Isph<D> {
         if self.steps > 0 {
             return Ok(());
         }
+        let rest = rest_densities(&self.particles, &self.options);
         self.reference_density = reference_densities(
             &self.particles,
+            &rest,
+            self.options.density,
             &self.graph,
             &self.kernel,
             self.options.free_surface.is_some(),
@@ -1491,12 +1558,37 @@ impl<const D: usize> Isph<D> {
     }
 }
 
-/// Each particle's summation density Σ_j m_j W_ij on `graph` (the target of the α term). With
-/// a free surface, the supports of the particles at the surface are truncated, and a particle
-/// that starts there will not stay there: every fluid particle then takes the largest fluid
-/// value (that of a full support on the initial lattice).
+/// Each particle's reference density ρ₀,i: its fluid material's (`material_density`, else
+/// `density`) for a fluid particle, `density` for a wall particle.
+fn rest_densities<const D: usize>(p: &Particles<D>, options: &IsphOptions<D>) -> Vec<f64> {
+    (0..p.len())
+        .map(|i| {
+            if p.kind[i] == ParticleKind::Fluid {
+                options
+                    .material_density
+                    .get(p.material[i] as usize)
+                    .copied()
+                    .flatten()
+                    .unwrap_or(options.density)
+            } else {
+                options.density
+            }
+        })
+        .collect()
+}
+
+/// Each particle's summation density ρ₀,i Σ_j V_j W_ij on `graph` with V_j = m_j/ρ₀,j, computed
+/// as Σ_j m_j (ρ₀,i/ρ₀,j) W_ij, which is Σ_j m_j W_ij to the bit with one density: across an
+/// interface between fluids of different densities it measures how full i's support is (the
+/// number density of Hu & Adams 2006, scaled by ρ₀,i), not the mixture's mass density. It is
+/// the target of the α term. With a free surface, the supports of the particles at the surface
+/// are truncated, and a particle that starts there will not stay there: every fluid particle
+/// then takes the largest fluid value relative to its own ρ₀,i (that of a full support on the
+/// initial lattice).
 fn reference_densities<const D: usize>(
     p: &Particles<D>,
+    rest: &[f64],
+    density: f64,
     g: &NeighbourGraph<D>,
     k: &Kernel,
     free_surface: bool,
@@ -1507,17 +1599,20 @@ fn reference_densities<const D: usize>(
                 + g.neighbours_of(i)
                     .iter()
                     .zip(g.displacements_of(i))
-                    .map(|(&j, d)| p.mass[j as usize] * k.w(d.norm()))
+                    .map(|(&j, d)| {
+                        let j = j as usize;
+                        p.mass[j] * (rest[i] / rest[j]) * k.w(d.norm())
+                    })
                     .sum::<f64>()
         })
         .collect();
     if free_surface {
         let full = (0..p.len())
             .filter(|&i| p.kind[i] == ParticleKind::Fluid)
-            .map(|i| rho[i])
+            .map(|i| rho[i] * (density / rest[i]))
             .fold(0.0, f64::max);
         for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
-            rho[i] = full;
+            rho[i] = full * (rest[i] / density);
         }
     }
     rho

@@ -30,7 +30,8 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     pub u_star: &'a [SVector<f64, D>],
     pub rho_star: &'a [f64],
     pub div_star: &'a [f64],
-    pub density: f64,
+    /// Reference density ρ₀,i of each particle (`Isph::rest_density`).
+    pub rest_density: &'a [f64],
     pub alpha: f64,
     /// Target density of the α term per particle (initial summation density).
     pub reference_density: &'a [f64],
@@ -45,8 +46,11 @@ pub(crate) struct PpeInput<'a, const D: usize> {
 }
 
 /// Fills `matrix` with the PPE rows and returns the right-hand side: fluid rows
-/// Σ_j c_ij (p_j − p_i) = (ρ₀/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt², wall rows
-/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf [(ρ₀/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n) + ρ₀ g·(x_w − x_f)_t],
+/// Σ_j c_ij β_ij (p_j − p_i) = (ρ₀,i/Δt) ∇·u*_i + α (ρ_ref,i − ρ*_i)/Δt² with
+/// β_ij = ½(1 + ρ₀,i/ρ₀,j) between fluid particles (ρ₀,i times the pair's mean of 1/ρ₀: the
+/// discrete ∇·(ρ₀,i/ρ ∇p), whose flux ∇p/ρ is continuous through an interface between fluids of
+/// different densities; exactly 1 with one density) and β = 1 towards walls, wall rows
+/// p_w − Σ_f ŵ_wf p_f = Σ_f ŵ_wf [(ρ₀,f/Δt) ((u*_f − U_w)·n)((x_w − x_f)·n) + ρ₀,f g·(x_w − x_f)_t],
 /// free-surface rows p_i = p_s,i (0 at the surface itself, NOTES §1.5, as PySPH's
 /// `FreeSurfaceBoundaryCondition`; p_s,i the hydrostatic pressure of the surface particle's
 /// half-spacing below it).
@@ -55,7 +59,7 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
     let kernel = inp.kernel;
     let is_fluid = inp.is_fluid;
     let n = graph.len();
-    let rho0 = inp.density;
+    let rest = inp.rest_density;
     let dt = inp.dt;
     let rhs: Vec<f64> = (0..n)
         .into_par_iter()
@@ -69,17 +73,17 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
                     // reference (the α term only resists compression there) and whose standard
                     // Laplacian rows see a linear field as a source: they act on p − ρ₀ g·x
                     // (its Laplacian is zero, so its row sum goes to the right-hand side).
-                    let c = inp.gravity * rho0;
+                    let c = inp.gravity * rest[i];
                     let hydrostatic: f64 = inp.laplacian[graph.pair_range(i)]
                         .iter()
                         .zip(graph.displacements_of(i))
                         .map(|(w, d)| w * d.dot(&c))
                         .sum();
-                    rho0 / dt * inp.div_star[i]
+                    rest[i] / dt * inp.div_star[i]
                         + hydrostatic
                         + inp.alpha * deficit.min(0.0) / (dt * dt)
                 } else {
-                    rho0 / dt * inp.div_star[i] + inp.alpha * deficit / (dt * dt)
+                    rest[i] / dt * inp.div_star[i] + inp.alpha * deficit / (dt * dt)
                 }
             } else {
                 // The projection's Neumann condition ∂p/∂n = (ρ₀/Δt)(u* − U_w)·n, carried
@@ -97,15 +101,18 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
                     if is_fluid[j] {
                         let w = kernel.w(d.norm());
                         sw += w;
-                        s += w * if nw.norm_squared() == 0.0 {
-                            inp.gravity.dot(&(-d))
-                        } else {
-                            (inp.u_star[j] - inp.wall_velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
-                                + inp.gravity.dot(&(-d - nw * (-d).dot(&nw)))
-                        };
+                        // ρ₀,f/ρ₀,w is exactly 1 with one density (then as before: ρ₀ Σ ŵ (…)).
+                        s += w
+                            * (rest[j] / rest[i])
+                            * if nw.norm_squared() == 0.0 {
+                                inp.gravity.dot(&(-d))
+                            } else {
+                                (inp.u_star[j] - inp.wall_velocity[i]).dot(&nw) / dt * (-d).dot(&nw)
+                                    + inp.gravity.dot(&(-d - nw * (-d).dot(&nw)))
+                            };
                     }
                 }
-                if sw > 0.0 { rho0 * s / sw } else { 0.0 }
+                if sw > 0.0 { rest[i] * s / sw } else { 0.0 }
             }
         })
         .collect();
@@ -121,10 +128,21 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
             matrix.push_row([(i, 1.0)]);
         } else if is_fluid[i] {
             let c = &inp.laplacian[graph.pair_range(i)];
-            let sum: f64 = c.iter().sum();
+            let beta = |j: usize| {
+                if is_fluid[j] {
+                    0.5 * (1.0 + rest[i] / rest[j])
+                } else {
+                    1.0
+                }
+            };
+            let sum: f64 = nb.iter().zip(c).map(|(&j, &w)| w * beta(j as usize)).sum();
             let diag = -sum * (1.0 + shift);
             matrix.push_row(
-                std::iter::once((i, diag)).chain(nb.iter().zip(c).map(|(&j, &w)| (j as usize, w))),
+                std::iter::once((i, diag)).chain(
+                    nb.iter()
+                        .zip(c)
+                        .map(|(&j, &w)| (j as usize, w * beta(j as usize))),
+                ),
             );
         } else {
             let fluid_weight: f64 = nb

@@ -65,7 +65,7 @@ impl Outputs {
             .is_some()
             .then(|| sim.free_surface());
         let (p, time, step) = (&sim.particles, sim.time, sim.steps);
-        let viscosity = dynamic_viscosity(sim.viscosity(), sim.options().density);
+        let viscosity = dynamic_viscosity(sim.viscosity(), &sim.rest_density());
         let extra = ExtraFields {
             surface,
             viscosity: Some(&viscosity),
@@ -93,10 +93,14 @@ impl Outputs {
     }
 }
 
-/// The apparent dynamic viscosity μ_app = ρ₀ ν of each particle (Pa·s) from the solver's
-/// kinematic ones ([`Isph::viscosity`]).
-fn dynamic_viscosity(kinematic: &[f64], density: f64) -> Vec<f64> {
-    kinematic.iter().map(|nu| density * nu).collect()
+/// The apparent dynamic viscosity μ_app = ρ₀,i ν_i of each particle (Pa·s) from the solver's
+/// kinematic ones ([`Isph::viscosity`]) and reference densities ([`Isph::rest_density`]).
+fn dynamic_viscosity(kinematic: &[f64], density: &[f64]) -> Vec<f64> {
+    kinematic
+        .iter()
+        .zip(density)
+        .map(|(nu, r)| r * nu)
+        .collect()
 }
 
 fn series_columns(case: &Case) -> Vec<String> {
@@ -171,7 +175,7 @@ fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec
         &case.probes,
         p,
         sim.kernel(),
-        sim.options().density,
+        &sim.rest_density(),
     ));
     row
 }
@@ -546,7 +550,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
     while sim.fluid().time < case.end_time * (1.0 - 1e-12) {
         let good = sim.fluid().state();
         let good_viscosity =
-            dynamic_viscosity(sim.fluid().viscosity(), sim.fluid().options().density);
+            dynamic_viscosity(sim.fluid().viscosity(), &sim.fluid().rest_density());
         let failure = match sim.step() {
             Ok((r, impulses)) => match wrap_periodic(&mut sim.fluid_mut().particles, case, &domain)
                 .or_else(|| state_problem(&sim.fluid().particles, &domain))

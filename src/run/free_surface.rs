@@ -16,14 +16,14 @@ pub fn free_surface_particle<const D: usize>(
     let p = &sim.particles;
     let g = sim.graph();
     let k = sim.kernel();
-    let rho0 = sim.options().density;
+    let rest = sim.rest_density();
     let mut worst: Option<(usize, f64)> = None;
     for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
-        let fill = p.mass[i] / rho0 * k.w(0.0)
+        let fill = p.mass[i] / rest[i] * k.w(0.0)
             + g.neighbours_of(i)
                 .iter()
                 .zip(g.displacements_of(i))
-                .map(|(&j, d)| p.mass[j as usize] / rho0 * k.w(d.norm()))
+                .map(|(&j, d)| p.mass[j as usize] / rest[j as usize] * k.w(d.norm()))
                 .sum::<f64>();
         if worst.is_none_or(|(_, f)| fill < f) {
             worst = Some((i, fill));

@@ -23,20 +23,21 @@ pub fn probe_columns(probes: &[ProbeSpec], dim: usize) -> Vec<String> {
     cols
 }
 
-/// The probe values, in [`probe_columns`] order (a fixed sequential sum: the same for any
-/// thread count).
+/// The probe values, in [`probe_columns`] order: Shepard averages over the fluid particles
+/// within a kernel support, each weighted by W V_i with V_i = m_i/`density[i]` (the particles'
+/// reference densities). A fixed sequential sum: the same for any thread count.
 pub fn sample_probes<const D: usize>(
     probes: &[ProbeSpec],
     particles: &Particles<D>,
     kernel: &Kernel,
-    density: f64,
+    density: &[f64],
 ) -> Vec<f64> {
     let r = kernel.support_radius();
     let mut out = Vec::new();
     for p in probes {
         let x0: nalgebra::SVector<f64, D> = nalgebra::SVector::from_fn(|k, _| p.point[k]);
         let (mut sw, mut sp, mut su) = (0.0, 0.0, nalgebra::SVector::<f64, D>::zeros());
-        for i in 0..particles.len() {
+        for (i, rho) in density.iter().enumerate() {
             if particles.kind[i] != ParticleKind::Fluid {
                 continue;
             }
@@ -44,7 +45,7 @@ pub fn sample_probes<const D: usize>(
             if d >= r {
                 continue;
             }
-            let w = kernel.w(d) * particles.mass[i] / density;
+            let w = kernel.w(d) * particles.mass[i] / rho;
             sw += w;
             sp += w * particles.pressure[i];
             su += particles.velocity[i] * w;

@@ -283,12 +283,7 @@ pub fn probe_pressure(sim: &Isph<2>, dx: f64) -> f64 {
         point: vec![4.0 * COLUMN_WIDTH - 0.5 * dx, PROBE_HEIGHT * COLUMN_WIDTH],
         quantity: ProbeQuantity::Pressure,
     };
-    let p = sample_probes(
-        &[probe],
-        &sim.particles,
-        sim.kernel(),
-        sim.options().density,
-    )[0];
+    let p = sample_probes(&[probe], &sim.particles, sim.kernel(), &sim.rest_density())[0];
     if p.is_nan() { 0.0 } else { p }
 }
 

@@ -80,7 +80,8 @@ pub(super) struct Viscosities<const D: usize> {
     pub grads: Vec<Vec<SVector<f64, D>>>,
 }
 
-/// The kinematic viscosity ν_i = μ_app(γ̇_i, p_i)/ρ₀ of each fluid particle (`models[m]` for a
+/// The kinematic viscosity ν_i = μ_app(γ̇_i, p_i)/ρ₀,i of each fluid particle (`density[i]` its
+/// reference density) (`models[m]` for a
 /// particle of material m, the Newtonian `newtonian` ν where there is none), extended to the
 /// wall particles as the Shepard average of their fluid neighbours' (zero gradient across the
 /// wall), and the velocity gradients ∇u_k of uⁿ (the wall velocities mirrored) it came from.
@@ -99,14 +100,14 @@ pub(super) fn viscosity_field<const D: usize>(
     models: &[Option<ViscosityModel>],
     material: &[u16],
     pressure: &[f64],
-    density: f64,
+    density: &[f64],
     gravity: &SVector<f64, D>,
     newtonian: f64,
 ) -> Viscosities<D> {
     let grads = velocity_gradients(input);
     let n = input.velocity.len();
     let law = |i: usize, p: f64| match models.get(material[i] as usize).copied().flatten() {
-        Some(m) => m.apparent_viscosity(shear_rate(&grads, i), p) / density,
+        Some(m) => m.apparent_viscosity(shear_rate(&grads, i), p) / density[i],
         None => newtonian,
     };
     let (fluid_nu, at_wall): (Vec<f64>, Vec<f64>) = (0..n)
@@ -144,7 +145,7 @@ pub(super) fn viscosity_field<const D: usize>(
             }
             let wall = match nearest {
                 Some((depth, towards)) => {
-                    law(i, pressure[i] + density * gravity.dot(&towards) * depth)
+                    law(i, pressure[i] + density[i] * gravity.dot(&towards) * depth)
                 }
                 None => own,
             };
