@@ -1075,7 +1075,7 @@ fn print_vertical_cut(c: &ryushi::validate::rheology::vertical_cut::CutReport) {
         println!(
             "{:>12.4} {:>8} {:>14.5} {:>16.5} {:>8.0}% {:>7} {:>8.1}",
             o.height,
-            if o.failed { "fails" } else { "stands" },
+            o.verdict(),
             o.crest_displacement,
             o.crest_at_full_gravity,
             100.0 * o.yielded_fraction,

@@ -11,13 +11,8 @@
 
 use crate::boundary::box_walls;
 use crate::fluid::rheology::{Regularisation, Rheology, ViscosityModel};
-use crate::fluid::{
-    FreeSurface, Isph, IsphOptions, PositionUpdate, Shifting, StepReport, ViscousSolve,
-    WallPressure,
-};
+use crate::fluid::{Isph, StepReport};
 use crate::kernel::{Kernel, KernelKind};
-use crate::linalg::KrylovOptions;
-use crate::operators::GradientModel;
 use crate::scene::{ParticleKind, Particles, lattice_points};
 use crate::{Error, Result};
 use nalgebra::SVector;
@@ -207,25 +202,7 @@ pub fn build_collapse(cfg: &CollapseConfig) -> Result<Isph<2>> {
         distances.push((w.position - nearest).norm());
     }
     let speed = (2.0 * GRAVITY * height).sqrt();
-    let options = IsphOptions {
-        density: cfg.density,
-        viscosity: 0.0,
-        gravity: SVector::from([0.0, -GRAVITY]),
-        gradient: GradientModel::Corrected,
-        krylov: KrylovOptions {
-            relative_tolerance: 1e-6,
-            max_iterations: 5000,
-            ..KrylovOptions::default()
-        },
-        shifting: Some(Shifting::default()),
-        max_dt: 0.2 * dx / speed,
-        free_surface: Some(FreeSurface::kernel_sum(0.95)),
-        position_update: PositionUpdate::Projected,
-        wall_pressure: WallPressure::Pairwise,
-        rheology: vec![Some(cfg.model)],
-        viscous_solve: ViscousSolve::Implicit,
-        ..IsphOptions::default()
-    };
+    let options = super::viscoplastic_flow_options(cfg.density, GRAVITY, dx, speed, cfg.model);
     let mut sim = Isph::new(p, kernel, options)?;
     sim.set_wall_normals(normals)?;
     // No-slip by the pairwise extrapolation through the wall, and the floor's friction from the

@@ -27,6 +27,43 @@ pub const COLLAPSE_TOLERANCE: f64 = 0.15;
 /// The largest L∞ velocity error (per plug speed) the channel cases accept (issue 9).
 pub const CHANNEL_TOLERANCE: f64 = 0.03;
 
+/// The ISPH settings of the free-surface flows of a viscoplastic material in these benchmarks
+/// (the granular columns, the failed soil of the vertical cut): density `density`, gravity g
+/// downwards, corrected gradient, PPE to 10⁻⁶, shifting, kernel-sum surface detection (0.95),
+/// projected position update, pairwise wall pressure (walls without normals see the solved
+/// one), the law `model`, implicit viscous solve, and Δt ≤ 0.2 Δx/`speed` (the flow's speed
+/// scale √(2gH)).
+pub fn viscoplastic_flow_options(
+    density: f64,
+    gravity: f64,
+    dx: f64,
+    speed: f64,
+    model: crate::fluid::rheology::ViscosityModel,
+) -> crate::fluid::IsphOptions<2> {
+    use crate::fluid::{
+        FreeSurface, IsphOptions, PositionUpdate, Shifting, ViscousSolve, WallPressure,
+    };
+    IsphOptions {
+        density,
+        viscosity: 0.0,
+        gravity: nalgebra::SVector::from([0.0, -gravity]),
+        gradient: crate::operators::GradientModel::Corrected,
+        krylov: crate::linalg::KrylovOptions {
+            relative_tolerance: 1e-6,
+            max_iterations: 5000,
+            ..crate::linalg::KrylovOptions::default()
+        },
+        shifting: Some(Shifting::default()),
+        max_dt: 0.2 * dx / speed,
+        free_surface: Some(FreeSurface::kernel_sum(0.95)),
+        position_update: PositionUpdate::Projected,
+        wall_pressure: WallPressure::Pairwise,
+        rheology: vec![Some(model)],
+        viscous_solve: ViscousSolve::Implicit,
+        ..IsphOptions::default()
+    }
+}
+
 /// Writes `NAME_profile.png` (the particles' u against y over the analytic profile) and
 /// `NAME_profile.csv` (y, u of every fluid particle) into `out`; returns the paths.
 pub fn write_channel_outputs(

@@ -25,12 +25,8 @@
 
 use crate::Result;
 use crate::fluid::rheology::{Regularisation, Rheology, ViscosityModel};
-use crate::fluid::{
-    FreeSurface, Isph, IsphOptions, PositionUpdate, Shifting, StepReport, ViscousSolve,
-};
+use crate::fluid::{Isph, StepReport};
 use crate::kernel::{Kernel, KernelKind};
-use crate::linalg::KrylovOptions;
-use crate::operators::GradientModel;
 use crate::scene::{ParticleKind, lattice_points};
 use crate::solid::{
     DpMatching, Elastic, FailureMeasure, MohrCoulomb, Platen, PlatenContact, Solid, SolidGradient,
@@ -179,6 +175,13 @@ pub struct CutOutcome {
     pub particles: usize,
     /// Wall-clock seconds.
     pub wall_s: f64,
+}
+
+impl CutOutcome {
+    /// "fails" or "stands".
+    pub fn verdict(&self) -> &'static str {
+        if self.failed { "fails" } else { "stands" }
+    }
 }
 
 /// Runs one cut of height `height` · c/γ; returns its outcome and the body at the end.
@@ -456,24 +459,7 @@ pub fn flow_after_failure(
         max_viscosity: flow.max_viscosity,
     };
     let speed = (2.0 * cfg.gravity * h_cut).sqrt();
-    let options = IsphOptions {
-        density: rho,
-        viscosity: 0.0,
-        gravity: SVector::from([0.0, -cfg.gravity]),
-        gradient: GradientModel::Corrected,
-        krylov: KrylovOptions {
-            relative_tolerance: 1e-6,
-            max_iterations: 5000,
-            ..KrylovOptions::default()
-        },
-        shifting: Some(Shifting::default()),
-        max_dt: 0.2 * dx / speed,
-        free_surface: Some(FreeSurface::kernel_sum(0.95)),
-        position_update: PositionUpdate::Projected,
-        rheology: vec![Some(model)],
-        viscous_solve: ViscousSolve::Implicit,
-        ..IsphOptions::default()
-    };
+    let options = super::viscoplastic_flow_options(rho, cfg.gravity, dx, speed, model);
     let mut sim = Isph::new(particles, kernel, options)?;
     let t_unit = (h_cut / cfg.gravity).sqrt();
     let rest = flow.rest_speed * (cfg.gravity * h_cut).sqrt();
@@ -569,7 +555,7 @@ pub fn run_vertical_cut(
         progress(format!(
             "vertical cut H = {:.4} c/γ: {}, crest displacement {:.4} H ({:.4} H at full gravity), {:.0} % yielded, {} steps, {:.1} s",
             o.height,
-            if o.failed { "fails" } else { "stands" },
+            o.verdict(),
             o.crest_displacement,
             o.crest_at_full_gravity,
             100.0 * o.yielded_fraction,
