@@ -375,7 +375,7 @@ impl Default for CutFlowConfig {
             plastic_viscosity: 10.0,
             exponent: 100.0,
             max_viscosity: 1e6,
-            max_time: 16.0,
+            max_time: 48.0,
             rest_speed: 0.01,
             floor: 3.0,
         }
