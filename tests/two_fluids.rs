@@ -14,6 +14,9 @@ use ryushi::kernel::{Kernel, KernelKind};
 use ryushi::scene::{ParticleKind, Particles, lattice_points};
 use std::path::Path;
 
+mod common;
+use common::ryushi;
+
 const G: f64 = 9.81;
 const LIGHT: f64 = 1000.0;
 const HEAVY: f64 = 2000.0;
@@ -143,14 +146,13 @@ fn the_first_step_from_hydrostatic_rest_does_not_accelerate_the_interface() {
     assert!(worst < 0.1 * G, "largest acceleration {worst} m/s²");
 }
 
-#[test]
-fn a_case_with_two_fluid_densities_gives_each_particle_its_materials_mass() {
-    let c = load_case_text(
-        r#"
+/// Water over a Bingham mud of 1.8 times its density in a closed box.
+const TWO_FLUIDS: &str = r#"
 [simulation]
 dimension = 2
 spacing = 0.1
-end_time = 1.0
+end_time = 0.2
+gravity = [0.0, -9.81]
 
 [materials.water]
 density = 1000.0
@@ -179,10 +181,12 @@ name = "tank"
 kind = "wall"
 material = "water"
 shape = { type = "box_shell", lower = [0.0, 0.0], upper = [1.0, 1.0] }
-"#,
-        Path::new("two.toml"),
-    )
-    .expect("two fluid densities are accepted");
+"#;
+
+#[test]
+fn a_case_with_two_fluid_densities_gives_each_particle_its_materials_mass() {
+    let c = load_case_text(TWO_FLUIDS, Path::new("two.toml"))
+        .expect("two fluid densities are accepted");
     let scene = build_scene::<2>(&c).expect("scene");
     assert_eq!(
         scene.options.material_density,
@@ -203,4 +207,42 @@ shape = { type = "box_shell", lower = [0.0, 0.0], upper = [1.0, 1.0] }
             p.mass[i]
         );
     }
+}
+
+/// A run of the two-fluid case writes the largest apparent dynamic viscosity ρ₀,i ν_i: at rest,
+/// the mud's Bingham law μ_p + τ_y m = 1 + 5 · 1000 Pa·s (Papanastasiou's limit), not the
+/// water's density times the mud's kinematic viscosity.
+#[test]
+fn a_two_fluid_run_writes_the_muds_dynamic_viscosity() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let case = dir.path().join("two.toml");
+    std::fs::write(&case, TWO_FLUIDS).expect("write");
+    let out = dir.path().join("out");
+    let (code, stdout, err) = ryushi(&[
+        "run",
+        case.to_str().expect("UTF-8"),
+        "--out",
+        out.to_str().expect("UTF-8"),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
+    let header: Vec<&str> = series.lines().next().expect("header").split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "max_viscosity")
+        .expect("a max_viscosity column");
+    let first: f64 = series
+        .lines()
+        .nth(1)
+        .expect("a row")
+        .split(',')
+        .nth(col)
+        .expect("a value")
+        .parse()
+        .expect("a number");
+    assert!(
+        (first / 5001.0 - 1.0).abs() < 1e-9,
+        "max_viscosity {first} Pa·s"
+    );
 }

@@ -531,7 +531,7 @@ impl<const D: usize> Isph<D> {
         &self.matrix
     }
 
-    /// Each particle's kinematic viscosity ν = μ_app/ρ₀ (m²/s) in the last step: the
+    /// Each particle's kinematic viscosity ν = μ_app/ρ₀,i (m²/s) in the last step: the
     /// apparent viscosity of its material's law at its shear rate and pressure (NOTES §5.5),
     /// `options.viscosity` for a Newtonian fluid; a wall particle carries the Shepard average of
     /// its fluid neighbours'. Before the first step, the laws at rest (γ̇ = 0).

@@ -164,8 +164,9 @@ fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec
         r.ppe_residual,
         r.max_divergence,
         r.density_error,
-        // The largest apparent dynamic viscosity of a fluid particle (Pa·s).
-        sim.options().density * r.max_viscosity,
+        // The largest apparent dynamic viscosity ρ₀,i ν_i of a fluid particle (Pa·s; with one
+        // density ρ₀ times the report's largest ν, to the bit).
+        largest_dynamic_viscosity(sim),
         r.viscous_iterations as f64,
     ];
     if let Some(o) = sim.open_flow_counts() {
@@ -178,6 +179,17 @@ fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec
         &sim.rest_density(),
     ));
     row
+}
+
+/// The largest apparent dynamic viscosity ρ₀,i ν_i over the fluid particles (Pa·s), from the
+/// solver's kinematic viscosities of the last step and the particles' reference densities.
+fn largest_dynamic_viscosity<const D: usize>(sim: &Isph<D>) -> f64 {
+    let p = &sim.particles;
+    let rest = sim.rest_density();
+    (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+        .map(|i| rest[i] * sim.viscosity()[i])
+        .fold(0.0, f64::max)
 }
 
 /// The report of the state before the first step (no step taken yet).
