@@ -274,21 +274,16 @@ pub fn run_collapse(
     let t_unit = (h0 / GRAVITY).sqrt();
     let rest = cfg.rest_speed * (GRAVITY * h0).sqrt();
     let start = Instant::now();
-    let mut still_since: Option<f64> = None;
     let mut stopped = false;
+    let mut rest = super::RestDetector::new(rest, 0.5 * t_unit, 2.0 * t_unit);
     let mut last_speed = 0.0;
     while sim.time < cfg.max_time * t_unit {
         let r = sim.step()?;
         progress(&sim, &r);
         last_speed = r.max_speed;
-        if r.max_speed < rest && sim.time > 2.0 * t_unit {
-            let since = *still_since.get_or_insert(sim.time);
-            if sim.time - since > 0.5 * t_unit {
-                stopped = true;
-                break;
-            }
-        } else {
-            still_since = None;
+        if rest.at_rest(sim.time, r.max_speed) {
+            stopped = true;
+            break;
         }
     }
     let heap = heap(&sim, dx);

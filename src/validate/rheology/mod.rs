@@ -27,6 +27,42 @@ pub const COLLAPSE_TOLERANCE: f64 = 0.15;
 /// The largest L∞ velocity error (per plug speed) the channel cases accept (issue 9).
 pub const CHANNEL_TOLERANCE: f64 = 0.03;
 
+/// When a slumping flow has come to rest: its largest speed below `speed` continuously for
+/// `hold` (s), counted only after `after` (s) so that the release itself does not count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestDetector {
+    /// Speed threshold (m/s).
+    pub speed: f64,
+    /// How long the speed must stay below it (s).
+    pub hold: f64,
+    /// Earliest time at which a still spell may start (s).
+    pub after: f64,
+    still_since: Option<f64>,
+}
+
+impl RestDetector {
+    /// A detector with no still spell yet.
+    pub fn new(speed: f64, hold: f64, after: f64) -> Self {
+        RestDetector {
+            speed,
+            hold,
+            after,
+            still_since: None,
+        }
+    }
+
+    /// Records the largest speed at `time`; true once the flow has been still for `hold`.
+    pub fn at_rest(&mut self, time: f64, max_speed: f64) -> bool {
+        if max_speed < self.speed && time > self.after {
+            let since = *self.still_since.get_or_insert(time);
+            time - since > self.hold
+        } else {
+            self.still_since = None;
+            false
+        }
+    }
+}
+
 /// The ISPH settings of the free-surface flows of a viscoplastic material in these benchmarks
 /// (the granular columns, the failed soil of the vertical cut): density `density`, gravity g
 /// downwards, corrected gradient, PPE to 10⁻⁶, shifting, kernel-sum surface detection (0.95),

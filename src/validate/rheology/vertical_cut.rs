@@ -296,26 +296,24 @@ pub struct CutSweep {
 /// Runs the cut at `low` and `high` (c/γ), then bisects the bracket `bisections` times; the
 /// critical height is the middle of the final bracket. If `low` fails or `high` stands the
 /// bracket is left as found (the critical height is then outside [low, high]) and reported as
-/// such: bracket (low, low) or (high, high).
+/// such: bracket (low, low) or (high, high). Returns the sweep and the body of the `high` cut at
+/// its end (what flows after a phase change).
 pub fn sweep_cut(
     cfg: &CutConfig,
     low: f64,
     high: f64,
     bisections: usize,
     progress: &mut dyn FnMut(&CutOutcome),
-) -> Result<(CutSweep, Vec<(CutOutcome, Solid<2>)>)> {
+) -> Result<(CutSweep, Solid<2>)> {
     let mut runs = Vec::new();
-    let mut bodies = Vec::new();
-    let mut run = |h: f64, runs: &mut Vec<CutOutcome>| -> Result<bool> {
+    let mut run = |h: f64, runs: &mut Vec<CutOutcome>| -> Result<(bool, Solid<2>)> {
         let (o, b) = run_cut(cfg, h)?;
         progress(&o);
         runs.push(o);
-        let failed = o.failed;
-        bodies.push((o, b));
-        Ok(failed)
+        Ok((o.failed, b))
     };
-    let low_fails = run(low, &mut runs)?;
-    let high_fails = run(high, &mut runs)?;
+    let (low_fails, _) = run(low, &mut runs)?;
+    let (high_fails, high_body) = run(high, &mut runs)?;
     let bracket = if low_fails {
         (low, low)
     } else if !high_fails {
@@ -324,7 +322,7 @@ pub fn sweep_cut(
         let (mut a, mut b) = (low, high);
         for _ in 0..bisections {
             let m = 0.5 * (a + b);
-            if run(m, &mut runs)? {
+            if run(m, &mut runs)?.0 {
                 b = m;
             } else {
                 a = m;
@@ -338,7 +336,7 @@ pub fn sweep_cut(
             bracket,
             critical: 0.5 * (bracket.0 + bracket.1),
         },
-        bodies,
+        high_body,
     ))
 }
 
@@ -464,8 +462,8 @@ pub fn flow_after_failure(
     let t_unit = (h_cut / cfg.gravity).sqrt();
     let rest = flow.rest_speed * (cfg.gravity * h_cut).sqrt();
     let mut mass_error: f64 = 0.0;
-    let mut still_since: Option<f64> = None;
     let mut stopped = false;
+    let mut rest = super::RestDetector::new(rest, 0.5 * t_unit, t_unit);
     let mut last_speed = 0.0;
     while sim.time < flow.max_time * t_unit {
         let r = sim.step()?;
@@ -477,14 +475,9 @@ pub fn flow_after_failure(
             .sum();
         mass_error = mass_error.max((fluid_mass / solid_mass - 1.0).abs());
         last_speed = r.max_speed;
-        if r.max_speed < rest && sim.time > t_unit {
-            let since = *still_since.get_or_insert(sim.time);
-            if sim.time - since > 0.5 * t_unit {
-                stopped = true;
-                break;
-            }
-        } else {
-            still_since = None;
+        if rest.at_rest(sim.time, r.max_speed) {
+            stopped = true;
+            break;
         }
     }
     let face = (cfg.behind * cfg.per_height as f64).round() * dx;
@@ -551,7 +544,7 @@ pub fn run_vertical_cut(
     out: Option<&Path>,
     progress: &mut dyn FnMut(String),
 ) -> Result<CutReport> {
-    let (sweep, mut bodies) = sweep_cut(cfg, low, high, bisections, &mut |o| {
+    let (sweep, body) = sweep_cut(cfg, low, high, bisections, &mut |o| {
         progress(format!(
             "vertical cut H = {:.4} c/γ: {}, crest displacement {:.4} H ({:.4} H at full gravity), {:.0} % yielded, {} steps, {:.1} s",
             o.height,
@@ -567,7 +560,7 @@ pub fn run_vertical_cut(
     let stands_at_low = sweep.runs.first().is_some_and(|o| !o.failed);
     let mut flow_outcome = None;
     if fails_at_high {
-        let (outcome, body) = bodies.swap_remove(1);
+        let outcome = sweep.runs[1];
         let mut next = 0.0;
         let t_unit = (high * cfg.length_unit() / cfg.gravity).sqrt();
         let (f, sim) = flow_after_failure(cfg, flow, high, &body, &mut |sim, r| {
