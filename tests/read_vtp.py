@@ -44,7 +44,7 @@ def main(run_dir):
                                         "tuples": len(v) // comps}
         if a.get("Name") in ("velocity", "pressure"):
             out[a.get("Name") + "_bits"] = bits(body)
-        if a.get("Name") in ("kind", "id", "body", "clamped", "displacement"):
+        if a.get("Name") in ("kind", "id", "body", "material", "clamped", "displacement"):
             out[a.get("Name")] = v
     pts, body = values(piece.find("Points").find("DataArray"), header)
     out["points_bits"] = bits(body)

@@ -16,7 +16,8 @@ pub use model::{
     ProbeSpec, RegionKind, RegionSpec, ShapeSpec,
 };
 pub use scene::{
-    ParticleKindCount, RegionCount, Scene, build_scene, position_update_for, wall_pressure_for,
+    ExtraParticles, ParticleKindCount, RegionCount, Scene, build_scene, build_scene_with,
+    position_update_for, wall_pressure_for,
 };
 pub use validate::{Problem, validate_case};
 

@@ -68,6 +68,8 @@ pub struct Case {
     /// The open channel of a case with an `inflow` and an `outflow` region (`None`: no open
     /// boundaries).
     pub open: Option<OpenSpec>,
+    /// The phase change of a case with solid and fluid regions.
+    pub phase_change: Option<PhaseChangeSpec>,
 }
 
 /// The open channel of a case: an `inflow` region (the inlet buffer) and an `outflow` region
@@ -205,6 +207,8 @@ pub struct SolidNumerics {
     pub gradient: crate::solid::SolidGradient,
     /// Time step over h/c_p.
     pub cfl: f64,
+    /// Gravity ramp time (s; 0: gravity at once).
+    pub gravity_ramp: f64,
 }
 
 impl Default for SolidNumerics {
@@ -215,8 +219,24 @@ impl Default for SolidNumerics {
             damping: o.viscosity,
             gradient: o.gradient,
             cfl: o.cfl,
+            gravity_ramp: 0.0,
         }
     }
+}
+
+/// `[phase_change]`, validated: the staged solid-to-fluid phase change of a case with solid
+/// and fluid regions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseChangeSpec {
+    /// The fluid material the failed particles become: its index in
+    /// [`Case::fluid_materials`].
+    pub material: u16,
+    /// What makes a particle fail.
+    pub measure: crate::solid::phase_change::FailureMeasureSpec,
+    /// The solid stage ends once a solid particle has moved this far (m).
+    pub displacement: Option<f64>,
+    /// The solid stage ends at this time at the latest (s).
+    pub time: f64,
 }
 
 /// `[solver]`, validated.

@@ -191,6 +191,28 @@ pub fn wall_pressure_for(free_surface: bool) -> crate::fluid::WallPressure {
 /// than [`MIN_PARTICLES_ACROSS`] particles across, a box shell thinner than the kernel
 /// support, particles or probes outside `[domain]`.
 pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>> {
+    build_scene_with(case, &[])
+}
+
+/// Particles that join a scene after its regions: the particles a phase change made of a
+/// solid region ([`crate::solid::phase_change::solid_to_fluid`]), fluid and wall, with their
+/// region counts.
+#[derive(Debug, Clone)]
+pub struct ExtraParticles<'a, const D: usize> {
+    /// The region they came from (its name in the counts).
+    pub name: &'a str,
+    /// The particles: fluid ones keep their mass, density, material, velocity and pressure;
+    /// walls get the case's wall mass and density (ρ₀ of the first fluid × the volume), as the
+    /// wall regions' particles have.
+    pub particles: &'a Particles<D>,
+}
+
+/// [`build_scene`] with `extra` particles appended after the regions' (before the bodies and
+/// the domain checks; the walls among them get normals estimated like the regions' walls).
+pub fn build_scene_with<const D: usize>(
+    case: &Case,
+    extra: &[ExtraParticles<'_, D>],
+) -> Result<Scene<D>, Vec<Problem>> {
     assert_eq!(
         case.dimension, D,
         "build_scene called with the case's dimension"
@@ -330,6 +352,36 @@ pub fn build_scene<const D: usize>(case: &Case) -> Result<Scene<D>, Vec<Problem>
             kind: r.kind,
             particles: made,
         });
+    }
+    for e in extra {
+        let p = e.particles;
+        let (mut fluid, mut wall) = (0, 0);
+        for j in 0..p.len() {
+            let i = particles.push(p.position[j], p.kind[j], volume, rho0);
+            particles.material[i] = p.material[j];
+            if p.kind[j] == ParticleKind::Fluid {
+                particles.mass[i] = p.mass[j];
+                particles.density[i] = p.density[j];
+                particles.velocity[i] = p.velocity[j];
+                particles.pressure[i] = p.pressure[j];
+                fluid += 1;
+            } else {
+                wall += 1;
+            }
+            has_normal.push(p.kind[j] == ParticleKind::Fluid);
+            normals.push(SVector::zeros());
+            region_of.push(usize::MAX);
+        }
+        for (kind, made, what) in [
+            (RegionKind::Fluid, fluid, "failed, now fluid"),
+            (RegionKind::Wall, wall, "standing, now wall"),
+        ] {
+            counts.push(RegionCount {
+                name: format!("{} ({what})", e.name),
+                kind,
+                particles: made,
+            });
+        }
     }
     if let Some(o) = &case.open {
         open_channel_problems(case, o, &particles, &region_of, &mut problems);

@@ -36,6 +36,30 @@ pub struct CaseFile {
     pub bodies: Vec<BodyTable>,
     /// `[contact]`: restitution and friction of the bodies' contacts.
     pub contact: Option<ContactSection>,
+    /// `[phase_change]`: when the solid regions' failed particles become fluid, and of which
+    /// material (a case with solid and fluid regions).
+    pub phase_change: Option<PhaseChangeTable>,
+}
+
+/// `[phase_change]`: the staged solid-to-fluid phase change
+/// ([`crate::solid::phase_change::solid_to_fluid`]): the solids are stepped alone until a
+/// particle has moved `displacement` or until `time`; then the failed particles become fluid
+/// particles of `material`, the rest of the solids walls, and the fluid is stepped from there.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseChangeTable {
+    /// The fluid material (in `[materials]`) the failed particles become.
+    pub material: String,
+    /// Threshold of the accumulated equivalent plastic strain ε̄ᵖ (default 0.01).
+    pub plastic_strain: Option<f64>,
+    /// Also failed: particles moving at least this fraction of the fastest solid particle's
+    /// speed, in (0, 1] (default: none, only ε̄ᵖ).
+    pub speed_fraction: Option<f64>,
+    /// The solid stage ends once a solid particle has moved this far from where it started (m;
+    /// default: no such limit).
+    pub displacement: Option<f64>,
+    /// The solid stage ends at this time at the latest (s; default `simulation.end_time`).
+    pub time: Option<f64>,
 }
 
 /// `[[bodies]]`: one rigid body ([`crate::rigid::RigidBody`]), resolved by particles that are
@@ -108,6 +132,8 @@ pub struct SolidNumerics {
     pub gradient: Option<String>,
     /// Time step over h/c_p, in (0, 1] (default 0.15).
     pub cfl: Option<f64>,
+    /// Gravity is ramped on over this time (s) with ½(1 − cos πt/T) (default 0: at once).
+    pub gravity_ramp: Option<f64>,
 }
 
 /// `[[platens]]`: a rigid plane moving with a prescribed velocity ([`crate::solid::Platen`]).

@@ -502,11 +502,17 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             }
             continue;
         }
-        if solid_case && ["fluid", "wall", "inflow", "outflow"].contains(&r.kind.as_str()) {
+        // Fluid and walls beside solids: only with a phase change, which steps them one
+        // after the other (the solids first, then the fluid with the failed soil).
+        let staged = raw.phase_change.is_some() && ["fluid", "wall"].contains(&r.kind.as_str());
+        if solid_case
+            && !staged
+            && ["fluid", "wall", "inflow", "outflow"].contains(&r.kind.as_str())
+        {
             c.push(
                 format!("{key}.kind"),
                 format!(
-                    "`{}` in a case with solid regions is not supported yet: expected only solid regions (fluid–solid coupling comes later; load solids with [[platens]])",
+                    "`{}` in a case with solid regions is not supported: expected only solid regions (load them with [[platens]]), or fluid and wall regions with a [phase_change] table",
                     r.kind
                 ),
             );
@@ -636,7 +642,16 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         },
     );
     c.problems.extend(open_problems);
-    if solid_case && !raw.probes.is_empty() {
+    let phase_change = phase_change_spec(
+        &mut c,
+        raw,
+        &materials,
+        &solid_materials,
+        &mut fluid_materials,
+        &solids,
+        end_time,
+    );
+    if solid_case && phase_change.is_none() && !raw.probes.is_empty() {
         c.push(
             "probes[0]",
             "probes sample a fluid: not supported in a case with solid regions yet (platen reactions are in series.csv)",
@@ -741,6 +756,118 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         bodies,
         contact,
         open,
+        phase_change,
+    })
+}
+
+/// Checks `[phase_change]`: it needs solid regions and fluid regions beside them (or none); its
+/// material is a fluid material of the case of the density of the solids' materials (a
+/// particle keeps its mass and volume), appended to the fluid materials if no region uses it;
+/// thresholds positive; the solid stage no longer than the run.
+fn phase_change_spec(
+    c: &mut Checker,
+    raw: &super::schema::CaseFile,
+    materials: &std::collections::BTreeMap<String, FluidMaterial>,
+    solid_materials: &std::collections::BTreeMap<String, crate::solid::SolidMaterial>,
+    fluid_materials: &mut Vec<(String, FluidMaterial)>,
+    solids: &[super::model::SolidRegionSpec],
+    end_time: f64,
+) -> Option<super::model::PhaseChangeSpec> {
+    let t = raw.phase_change.as_ref()?;
+    if !raw.regions.iter().any(|r| r.kind == "solid") {
+        c.push(
+            "phase_change",
+            "turns failed solid particles into fluid: expected a region of kind solid",
+        );
+        return None;
+    }
+    let material = match materials.get(&t.material) {
+        Some(m) => Some(*m),
+        None => {
+            let names: Vec<&String> = materials.keys().collect();
+            let hint = closest(&t.material, &names)
+                .map(|s| format!("did you mean `{s}`? "))
+                .unwrap_or_default();
+            let why = if solid_materials.contains_key(&t.material) {
+                "is a solid material"
+            } else {
+                "is not a material of this case"
+            };
+            c.push(
+                "phase_change.material",
+                format!(
+                    "`{}` {why}: {hint}expected a fluid material ({})",
+                    t.material,
+                    names
+                        .iter()
+                        .map(|s| s.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+            None
+        }
+    };
+    if let Some(m) = &material {
+        for s in solids {
+            let rho = s.material.elastic().density;
+            if (rho - m.density).abs() > 1e-12 * rho {
+                c.push(
+                    "phase_change.material",
+                    format!(
+                        "`{}` has density {} kg/m³ but region `{}` is of {} kg/m³: expected the solid's density (a particle keeps its mass and its volume when it changes phase)",
+                        t.material, m.density, s.name, rho
+                    ),
+                );
+            }
+        }
+    }
+    let plastic_strain = t.plastic_strain.unwrap_or(0.01);
+    c.number(
+        "phase_change.plastic_strain",
+        plastic_strain,
+        plastic_strain > 0.0,
+        "an equivalent plastic strain > 0",
+    );
+    if let Some(f) = t.speed_fraction {
+        c.number(
+            "phase_change.speed_fraction",
+            f,
+            f > 0.0 && f <= 1.0,
+            "a fraction of the fastest speed in (0, 1]",
+        );
+    }
+    if let Some(d) = t.displacement {
+        c.number(
+            "phase_change.displacement",
+            d,
+            d > 0.0,
+            "a distance > 0 (m)",
+        );
+    }
+    let time = t.time.unwrap_or(end_time);
+    c.number(
+        "phase_change.time",
+        time,
+        time > 0.0 && time <= end_time,
+        &format!("a time in (0, simulation.end_time = {end_time}] (s)"),
+    );
+    let m = material?;
+    let index = match fluid_materials.iter().position(|(n, _)| *n == t.material) {
+        Some(k) => k,
+        None => {
+            fluid_materials.push((t.material.clone(), m));
+            fluid_materials.len() - 1
+        }
+    };
+    Some(super::model::PhaseChangeSpec {
+        material: u16::try_from(index).ok()?,
+        measure: crate::solid::phase_change::FailureMeasureSpec {
+            plastic_strain,
+            speed_fraction: t.speed_fraction,
+        },
+        displacement: t.displacement,
+        time,
     })
 }
 
@@ -1763,11 +1890,19 @@ fn solid_numerics(
             },
         )
         .unwrap_or(d.gradient);
+    let gravity_ramp = s.gravity_ramp.unwrap_or(0.0);
+    let gravity_ramp = c.number(
+        "solid.gravity_ramp",
+        gravity_ramp,
+        gravity_ramp >= 0.0,
+        "a time ≥ 0 (s)",
+    );
     super::model::SolidNumerics {
         hourglass,
         damping,
         gradient,
         cfl,
+        gravity_ramp,
     }
 }
 

@@ -12,10 +12,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The point-data arrays written for every particle (`body`: the rigid-body index of a body
-/// particle, −1 for every other particle). A free-surface run also writes the Int32 array
+/// particle, −1 for every other particle; `material`: a fluid particle's fluid material, its
+/// index in the case's fluid materials — water or the failed soil after a phase change). A free-surface run also writes the Int32 array
 /// [`SURFACE_ARRAY`] (1 on the free-surface particles of the step, else 0).
-pub const POINT_ARRAYS: [&str; 7] = [
-    "velocity", "pressure", "density", "mass", "kind", "id", "body",
+pub const POINT_ARRAYS: [&str; 8] = [
+    "velocity", "pressure", "density", "mass", "kind", "id", "body", "material",
 ];
 
 /// The `body` value of a particle: its body index, −1 for [`NO_BODY`].
@@ -161,6 +162,12 @@ pub fn vtp_string_with<const D: usize>(
         .flat_map(|&b| body_value(b).to_le_bytes())
         .collect();
     data_array(&mut s, "Int32", "body", 1, &body);
+    let material: Vec<u8> = particles
+        .material
+        .iter()
+        .flat_map(|&m| i32::from(m).to_le_bytes())
+        .collect();
+    data_array(&mut s, "Int32", "material", 1, &material);
     if let Some(flags) = surface {
         let f: Vec<u8> = flags
             .iter()

@@ -209,7 +209,11 @@ fn body_lines<const D: usize>(scene: &Scene<D>, sim: &Simulation<D>) -> Vec<Stri
 impl std::fmt::Display for CheckReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(s) = &self.solid_summary {
-            return write!(f, "{s}");
+            // A solid case is the summary alone; a phase-change case goes on with its fluid.
+            if self.regions.is_empty() {
+                return write!(f, "{s}");
+            }
+            writeln!(f, "{s}")?;
         }
         writeln!(
             f,

@@ -126,6 +126,14 @@ fn series_columns(case: &Case) -> Vec<String> {
     if case.open.is_some() {
         c.extend(OPEN_COLUMNS.iter().map(|s| s.to_string()));
     }
+    if case.phase_change.is_some() {
+        c.push("converted".into());
+        c.extend(
+            case.fluid_materials
+                .iter()
+                .map(|(name, _)| format!("mass_{name}")),
+        );
+    }
     c.extend(probe_columns(&case.probes, case.dimension));
     c
 }
@@ -143,8 +151,14 @@ pub const OPEN_COLUMNS: [&str; 5] = [
 ];
 
 /// One series row: the step report's diagnostics, Σ m of the fluid, its volume and relative
-/// volume error (see [`Isph::fluid_volume`]), the probes.
-fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec<f64> {
+/// volume error (see [`Isph::fluid_volume`]); after a phase change the particles converted
+/// and Σ m of each fluid material's particles; the probes.
+fn series_row<const D: usize>(
+    case: &Case,
+    sim: &Isph<D>,
+    r: &StepReport,
+    stage: Option<&FluidStage>,
+) -> Vec<f64> {
     let p = &sim.particles;
     let mass: f64 = (0..p.len())
         .filter(|&i| p.kind[i] == ParticleKind::Fluid)
@@ -171,6 +185,16 @@ fn series_row<const D: usize>(case: &Case, sim: &Isph<D>, r: &StepReport) -> Vec
     ];
     if let Some(o) = sim.open_flow_counts() {
         row.extend([o.fluid, o.inlet, o.outlet, o.created, o.deleted].map(|n| n as f64));
+    }
+    if case.phase_change.is_some() {
+        row.push(stage.map_or(0.0, |s| s.converted as f64));
+        let mut by_material = vec![0.0; case.fluid_materials.len()];
+        for i in (0..p.len()).filter(|&i| p.kind[i] == ParticleKind::Fluid) {
+            if let Some(m) = by_material.get_mut(usize::from(p.material[i])) {
+                *m += p.mass[i];
+            }
+        }
+        row.extend(by_material);
     }
     row.extend(sample_probes(
         &case.probes,
@@ -416,6 +440,27 @@ fn body_problem<const D: usize>(
 /// Runs `case` (`D` = its dimension) to its end time.
 pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
+    run_scene(case, scene, opts, None)
+}
+
+/// The fluid stage of a case with a phase change: it starts where the solid stage ended, with
+/// the failed particles as fluid ([`crate::run::phase_change`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidStage {
+    /// The time the fluid stage starts at (s): the end of the solid stage.
+    pub start_time: f64,
+    /// Solid particles that became fluid.
+    pub converted: usize,
+}
+
+/// Runs `scene` of `case` (its fluid, walls, bodies, open channel) to the case's end time:
+/// the time loop of [`run_dim`]; `stage` for the fluid stage of a phase change.
+pub fn run_scene<const D: usize>(
+    case: &Case,
+    scene: Scene<D>,
+    opts: &RunOptions,
+    stage: Option<&FluidStage>,
+) -> Result<RunSummary> {
     let names: Vec<String> = scene
         .bodies
         .as_ref()
@@ -455,7 +500,8 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
             }
         }
     }
-    let no_checkpoints = with_bodies || with_open;
+    // After a phase change a checkpoint would not hold the solid stage either.
+    let no_checkpoints = with_bodies || with_open || stage.is_some();
     let domain = scene.domain;
     let kernel = scene.kernel;
     let mut options = scene.options.clone();
@@ -470,6 +516,9 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
         sim = Simulation::new(&scene, &options, case)?;
     }
     drop(scene);
+    if let Some(st) = stage {
+        sim.fluid_mut().time = st.start_time;
+    }
     let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
     std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
         path: dir.clone(),
@@ -525,7 +574,12 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
         }
         None => {
             series = SeriesWriter::create(&series_path, &columns)?;
-            series.row(&series_row(case, sim.fluid(), &initial_report(sim.fluid())))?;
+            series.row(&series_row(
+                case,
+                sim.fluid(),
+                &initial_report(sim.fluid()),
+                stage,
+            ))?;
             if let Some(b) = sim.bodies() {
                 let mut w = BodiesWriter::create(&dir.join("bodies.csv"), D, names.clone())?;
                 let zero = vec![Vector3::zeros(); names.len()];
@@ -571,7 +625,7 @@ pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSumm
                 Some(m) => Some((r.step, r.time, m)),
                 None => {
                     iterations += r.ppe_iterations;
-                    series.row(&series_row(case, sim.fluid(), &r))?;
+                    series.row(&series_row(case, sim.fluid(), &r, stage))?;
                     if let (Some(w), Some(b), Some(j)) = (&mut body_csv, sim.bodies(), &impulses) {
                         w.rows(r.time, r.step, &b.bodies, &b.forces, j)?;
                     }

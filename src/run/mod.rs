@@ -4,6 +4,7 @@
 pub mod check;
 pub mod driver;
 pub mod free_surface;
+pub mod phase_change;
 pub mod probes;
 pub mod progress;
 pub mod solid;
@@ -19,6 +20,20 @@ use std::path::Path;
 /// Validates the case file at `path` and reports on it (see [`check::check_dim`]).
 pub fn check_case(path: &Path) -> Result<CheckReport> {
     let case = load_case(path)?;
+    if case.phase_change.is_some() {
+        let (solids, mut report) = match case.dimension {
+            2 => (
+                phase_change::check_summary::<2>(&case)?,
+                check::check_dim::<2>(&case)?,
+            ),
+            _ => (
+                phase_change::check_summary::<3>(&case)?,
+                check::check_dim::<3>(&case)?,
+            ),
+        };
+        report.solid_summary = Some(solids);
+        return Ok(report);
+    }
     if !case.solids.is_empty() {
         let summary = match case.dimension {
             2 => solid::check_summary::<2>(&case)?,
@@ -53,6 +68,12 @@ pub fn check_case(path: &Path) -> Result<CheckReport> {
 /// Runs the case file at `path` (see [`driver::run_dim`]).
 pub fn run_case(path: &Path, opts: &RunOptions) -> Result<RunSummary> {
     let case = load_case(path)?;
+    if case.phase_change.is_some() {
+        return match case.dimension {
+            2 => phase_change::run_phase_change_dim::<2>(&case, opts),
+            _ => phase_change::run_phase_change_dim::<3>(&case, opts),
+        };
+    }
     if !case.solids.is_empty() {
         return match case.dimension {
             2 => solid::run_solid_dim::<2>(&case, opts),

@@ -231,22 +231,79 @@ fn series_row<const D: usize>(case: &Case, bodies: &[Solid<D>], dt: f64) -> Vec<
     row
 }
 
-/// Runs a solid case to its end time (no restart: solid checkpoints are not written yet).
-pub fn run_solid_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
-    if let Some(r) = &opts.restart {
-        return Err(Error::invalid(
-            format!("--restart {} of a case with solid regions", r.display()),
-            "a fluid case (solid runs write no checkpoints yet)",
-        ));
+/// When a solid stage ends: at `time`, or as soon as an unclamped particle has moved
+/// `displacement` from its reference position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageEnd {
+    /// The latest end (s).
+    pub time: f64,
+    /// The displacement that ends the stage early (m).
+    pub displacement: Option<f64>,
+}
+
+/// What a solid stage did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolidStage {
+    /// Steps taken.
+    pub steps: usize,
+    /// Time reached (s).
+    pub time: f64,
+    /// Frames written.
+    pub frames: usize,
+    /// Largest displacement of an unclamped particle at the end (m).
+    pub max_displacement: f64,
+    /// Whether it ended on [`StageEnd::displacement`].
+    pub by_displacement: bool,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// The largest displacement |x − X| of an unclamped particle of the bodies (m).
+pub fn max_displacement<const D: usize>(bodies: &[Solid<D>]) -> f64 {
+    bodies
+        .iter()
+        .flat_map(|b| {
+            b.displacement()
+                .into_iter()
+                .zip(b.clamped().to_vec())
+                .filter(|(_, c)| !c)
+                .map(|(u, _)| u.norm())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Gravity on the bodies at time `t`: the case's, ramped on over `solid.gravity_ramp` with
+/// ½(1 − cos πt/T) ([`crate::solid::boundary::smooth_ramp`]).
+fn apply_gravity<const D: usize>(case: &Case, bodies: &mut [Solid<D>], t: f64) -> Result<()> {
+    let ramp = case.solid_numerics.gravity_ramp;
+    let factor = if ramp > 0.0 {
+        crate::solid::boundary::smooth_ramp(t / ramp)
+    } else {
+        1.0
+    };
+    let g = vec_d::<D>(&case.gravity) * factor;
+    for b in bodies {
+        b.set_gravity(g)?;
     }
-    let mut bodies = build_solids::<D>(case).map_err(|p| case_error(&case.file, p))?;
-    let dt = common_dt(case, &bodies);
-    for b in &mut bodies {
+    Ok(())
+}
+
+/// Steps the bodies (with the common time step set) until `end`, writing `.vtp` frames every
+/// `simulation.output_interval`, the `.pvd` and `series.csv` into `dir`. A failed step
+/// flushes the series and returns its error.
+pub fn solid_stage<const D: usize>(
+    case: &Case,
+    bodies: &mut [Solid<D>],
+    dir: &std::path::Path,
+    end: StageEnd,
+    opts: &RunOptions,
+) -> Result<SolidStage> {
+    let dt = common_dt(case, bodies);
+    for b in bodies.iter_mut() {
         b.set_dt(dt)?;
     }
-    let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
-    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
-        path: dir.clone(),
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
         source,
     })?;
     let pvd = dir.join(format!("{}.pvd", case.name));
@@ -259,50 +316,86 @@ pub fn run_solid_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<R
         write_pvd(&pvd, frames)
     };
     let mut series = SeriesWriter::create(&dir.join("series.csv"), &series_columns(case))?;
-    series.row(&series_row(case, &bodies, 0.0))?;
-    frame(&bodies, &mut frames)?;
+    series.row(&series_row(case, bodies, 0.0))?;
+    frame(bodies, &mut frames)?;
     let n: usize = bodies.iter().map(Solid::len).sum();
-    let progress = super::progress::Progress::new(opts.progress, 0.0, 0, case.end_time, n);
+    let progress = super::progress::Progress::new(opts.progress, 0.0, 0, end.time, n);
     progress.line(&format!(
-        "{}: {} solid particles in {} bodies, {}D, Δt = {dt:.3e} s, to t = {} s; output in {}",
+        "{}: {} solid particles in {} bodies, {}D, Δt = {dt:.3e} s, to t = {} s{}; output in {}",
         case.name,
         n,
         bodies.len(),
         D,
-        case.end_time,
+        end.time,
+        end.displacement
+            .map(|d| format!(" or until a particle has moved {d} m"))
+            .unwrap_or_default(),
         dir.display()
     ));
     let interval = case.output_interval;
     let mut next_output = interval;
     let start = Instant::now();
-    while bodies[0].time() < case.end_time * (1.0 - 1e-12) {
-        for b in &mut bodies {
+    let mut by_displacement = false;
+    while bodies[0].time() < end.time * (1.0 - 1e-12) {
+        apply_gravity(case, bodies, bodies[0].time())?;
+        for b in bodies.iter_mut() {
             if let Err(e) = b.step() {
                 series.flush()?;
                 return Err(e);
             }
         }
-        series.row(&series_row(case, &bodies, dt))?;
+        series.row(&series_row(case, bodies, dt))?;
         let t = bodies[0].time();
+        by_displacement = end
+            .displacement
+            .is_some_and(|d| max_displacement(bodies) >= d);
         if t >= next_output * (1.0 - 1e-12) {
-            frame(&bodies, &mut frames)?;
+            frame(bodies, &mut frames)?;
             series.flush()?;
             next_output = ((t / interval + 1e-9).floor() + 1.0) * interval;
+        }
+        if by_displacement {
+            break;
         }
     }
     let t = bodies[0].time();
     if frames.last().map(|f| f.0) != Some(t) {
-        frame(&bodies, &mut frames)?;
+        frame(bodies, &mut frames)?;
     }
     series.flush()?;
     progress.finish();
-    Ok(RunSummary {
-        out: dir.clone(),
+    Ok(SolidStage {
         steps: bodies[0].steps(),
         time: t,
         frames: frames.len(),
-        particles: n,
+        max_displacement: max_displacement(bodies),
+        by_displacement,
         wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs a solid case to its end time (no restart: solid checkpoints are not written yet).
+pub fn run_solid_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
+    if let Some(r) = &opts.restart {
+        return Err(Error::invalid(
+            format!("--restart {} of a case with solid regions", r.display()),
+            "a fluid case (solid runs write no checkpoints yet)",
+        ));
+    }
+    let mut bodies = build_solids::<D>(case).map_err(|p| case_error(&case.file, p))?;
+    let dir = opts.out.clone().unwrap_or_else(|| case.output_dir.clone());
+    let end = StageEnd {
+        time: case.end_time,
+        displacement: None,
+    };
+    let stage = solid_stage(case, &mut bodies, &dir, end, opts)?;
+    Ok(RunSummary {
+        out: dir,
+        steps: stage.steps,
+        time: stage.time,
+        frames: stage.frames,
+        particles: bodies.iter().map(Solid::len).sum(),
+        wall_s: stage.wall_s,
         mean_ppe_iterations: 0.0,
     })
 }

@@ -49,6 +49,30 @@ impl FailureMeasure {
     }
 }
 
+/// A failure criterion as a case file gives it ([`FailureMeasure`] once the fastest speed is
+/// known): ε̄ᵖ at or above `plastic_strain`, or — with `speed_fraction` — a speed at or above
+/// that fraction of the fastest solid particle's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FailureMeasureSpec {
+    /// Threshold of ε̄ᵖ.
+    pub plastic_strain: f64,
+    /// Fraction of the fastest speed at which a particle counts as moving with the mechanism.
+    pub speed_fraction: Option<f64>,
+}
+
+impl FailureMeasureSpec {
+    /// The measure for solids whose fastest particle moves at `fastest` (m/s).
+    pub fn measure(&self, fastest: f64) -> FailureMeasure {
+        match self.speed_fraction {
+            None => FailureMeasure::PlasticStrain(self.plastic_strain),
+            Some(f) => FailureMeasure::Mechanism {
+                plastic_strain: self.plastic_strain,
+                speed: f * fastest,
+            },
+        }
+    }
+}
+
 /// The particles after a phase change, and where each came from.
 #[derive(Debug, Clone)]
 pub struct PhaseChanged<const D: usize> {

@@ -1,0 +1,170 @@
+//! The landslide example (issue 9) through the CLI: the slope fails while gravity is ramped on
+//! (its stability number γH/c = 9.8 is nearly twice Taylor's 5.2 for a 60° slope in clay), part
+//! of it changes phase and flows into the reservoir, and the mass of each material is
+//! conserved to round-off through the phase change. Bad `[phase_change]` tables are named.
+
+mod common;
+use common::ryushi;
+use ryushi::io::vtk::{read_pvd, read_vtp};
+
+const EXAMPLE: &str = include_str!("../examples/landslide_into_reservoir.toml");
+const DX: f64 = 0.025;
+
+fn relative(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The flow stage cut short (≈ 0.9 s after the phase change): the debris is in the water.
+    let text = EXAMPLE
+        .replace("end_time = 4.0", "end_time = 1.6")
+        .replace("time = 2.5  ", "time = 1.5  ");
+    assert_ne!(text, EXAMPLE, "the example's end_time line");
+    let case = dir.path().join("landslide.toml");
+    std::fs::write(&case, text).expect("write the case");
+    let out = dir.path().join("out");
+    let (code, _, err) = ryushi(&[
+        "run",
+        case.to_str().expect("UTF-8"),
+        "--out",
+        out.to_str().expect("UTF-8"),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("phase_change.json")).expect("phase_change.json"),
+    )
+    .expect("JSON");
+    let num = |k: &str| record[k].as_f64().unwrap_or_else(|| panic!("no {k}"));
+    // It failed (a particle moved 0.05 H) before gravity was fully on (1 s).
+    assert_eq!(record["by_displacement"], serde_json::Value::Bool(true));
+    assert!(num("time") < 1.0, "failed at t = {}", num("time"));
+    // Part of the slope failed and part stands (the crest behind the slip surface and the
+    // clamped base): 192 of the 1 197 particles are the base.
+    let (solid, converted) = (num("solid_particles"), num("converted"));
+    assert_eq!(solid, 1197.0);
+    let free = solid - 192.0;
+    assert!(
+        converted > 0.1 * free && converted < 0.9 * free,
+        "{converted} of {free} unclamped particles changed phase"
+    );
+    // Mass through the phase change: ρ V⁰ of every solid particle; the fluid keeps the failed
+    // particles' mass, the walls the rest.
+    let solid_mass = num("solid_mass");
+    assert!(relative(solid_mass, 2000.0 * solid * DX * DX) < 1e-12);
+    assert!(relative(num("fluid_mass") + num("wall_mass"), solid_mass) < 1e-12);
+    assert!(relative(num("fluid_mass"), 2000.0 * converted * DX * DX) < 1e-12);
+
+    // Every row of the flow's series: the debris is the failed soil's mass, the water its
+    // 80 × 20 particles' (2 m × 0.5 m).
+    let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let (c_conv, c_water, c_debris) = (col("converted"), col("mass_water"), col("mass_debris"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("a number")).collect())
+        .collect();
+    assert!(rows.len() > 100, "{} rows", rows.len());
+    let water = 1000.0 * 1600.0 * DX * DX;
+    for r in &rows {
+        assert_eq!(r[c_conv], converted);
+        assert!(relative(r[c_water], water) < 1e-12, "water {}", r[c_water]);
+        assert!(relative(r[c_debris], num("fluid_mass")) < 1e-12);
+    }
+    assert!(relative(rows[0][col("time")], num("time")) < 1e-12);
+
+    // The solid stage's frames and the flow's; at the end debris is in the reservoir (beyond
+    // the bench's edge at x = 1.6 m, below the still-water level y = 0).
+    assert!(read_pvd(&out.join("solid/landslide_into_reservoir.pvd")).is_ok());
+    let frames = read_pvd(&out.join("landslide_into_reservoir.pvd")).expect("the .pvd");
+    let last = read_vtp(&out.join(&frames.last().expect("a frame").1)).expect("the last frame");
+    assert!(
+        (last.time - 1.6).abs() < 0.01,
+        "last frame at {}",
+        last.time
+    );
+    let vtp = std::fs::read_to_string(out.join(&frames.last().expect("a frame").1))
+        .expect("the last frame");
+    assert!(vtp.contains("Name=\"material\""));
+    let debris_in_water = (0..last.points.len())
+        .filter(|&i| last.is_fluid(i) && last.density[i] > 1500.0)
+        .filter(|&i| last.points[i][0] > 1.6 && last.points[i][1] < 0.0)
+        .count();
+    assert!(
+        debris_in_water > 20,
+        "{debris_in_water} debris particles in the reservoir"
+    );
+}
+
+#[test]
+fn the_example_checks_and_bad_phase_change_tables_are_named() {
+    let (code, out, err) = ryushi(&["check", "examples/landslide_into_reservoir.toml"]);
+    assert_eq!(code, 0, "{err}");
+    for needle in [
+        "1197 particles",
+        "phase change:",
+        "`debris` fluid",
+        "reservoir",
+        "1600 particles",
+        "no problems found",
+    ] {
+        assert!(out.contains(needle), "no `{needle}` in {out}");
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad = [
+        (
+            EXAMPLE.replace("material = \"debris\"", "material = \"clay\""),
+            "phase_change.material",
+            "is a solid material",
+        ),
+        (
+            EXAMPLE.replace(
+                "density = 2000.0               # the clay's",
+                "density = 1800.0               # the clay's",
+            ),
+            "phase_change.material",
+            "expected the solid's density",
+        ),
+        (
+            EXAMPLE.replace("time = 2.5  ", "time = 9.5  "),
+            "phase_change.time",
+            "simulation.end_time",
+        ),
+        (
+            {
+                let (a, b) = (
+                    EXAMPLE.find("[phase_change]").expect("the table"),
+                    EXAMPLE.find("[solver]").expect("the solver"),
+                );
+                format!("{}{}", &EXAMPLE[..a], &EXAMPLE[b..])
+            },
+            ".kind",
+            "with a [phase_change] table",
+        ),
+        (
+            // The soil's base reaching into the reservoir.
+            EXAMPLE.replacen("upper = [1.6, 0.0]", "upper = [1.8, 0.0]", 1),
+            "regions[0].shape",
+            "overlaps",
+        ),
+    ];
+    for (k, (text, key, message)) in bad.iter().enumerate() {
+        let file = dir.path().join(format!("bad{k}.toml"));
+        std::fs::write(&file, text).expect("write");
+        let (code, out, err) = ryushi(&["check", file.to_str().expect("UTF-8")]);
+        assert_ne!(code, 0, "case {k} passed: {out}");
+        assert!(
+            err.contains(key) && err.contains(message),
+            "case {k}: no `{key}` / `{message}` in {err}"
+        );
+    }
+}
