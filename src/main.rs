@@ -76,7 +76,7 @@ struct NewArgs {
 struct RenderArgs {
     /// A run's output folder (with its .pvd).
     dir: PathBuf,
-    /// Colour the fluid by: velocity, pressure or density.
+    /// Colour the fluid by: velocity, pressure, density or material (which fluid).
     #[arg(long, default_value = "velocity")]
     field: String,
     /// Folder for the PNG frames (default: DIR/frames).

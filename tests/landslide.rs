@@ -96,12 +96,31 @@ fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() 
         .expect("the last frame");
     assert!(vtp.contains("Name=\"material\""));
     let debris_in_water = (0..last.points.len())
-        .filter(|&i| last.is_fluid(i) && last.density[i] > 1500.0)
+        .filter(|&i| last.is_fluid(i) && last.material[i] == 1)
         .filter(|&i| last.points[i][0] > 1.6 && last.points[i][1] < 0.0)
         .count();
     assert!(
         debris_in_water > 20,
         "{debris_in_water} debris particles in the reservoir"
+    );
+    // Water is material 0, the debris 1: its particles are the converted ones.
+    let debris = (0..last.points.len())
+        .filter(|&i| last.is_fluid(i) && last.material[i] == 1)
+        .count();
+    assert_eq!(debris as f64, converted);
+    let frames_dir = dir.path().join("frames");
+    let (code, _, err) = ryushi(&[
+        "render",
+        out.to_str().expect("UTF-8"),
+        "--field",
+        "material",
+        "--out",
+        frames_dir.to_str().expect("UTF-8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_dir(&frames_dir).expect("frames").count(),
+        frames.len()
     );
 }
 

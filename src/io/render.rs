@@ -17,14 +17,17 @@ pub enum RenderField {
     Pressure,
     /// Density (kg/m³).
     Density,
+    /// The fluid material's index (which fluid: water or the failed soil after a phase change).
+    Material,
 }
 
 impl RenderField {
     /// Every field.
-    pub const ALL: [RenderField; 3] = [
+    pub const ALL: [RenderField; 4] = [
         RenderField::Velocity,
         RenderField::Pressure,
         RenderField::Density,
+        RenderField::Material,
     ];
 
     /// Its name on the command line.
@@ -33,6 +36,7 @@ impl RenderField {
             RenderField::Velocity => "velocity",
             RenderField::Pressure => "pressure",
             RenderField::Density => "density",
+            RenderField::Material => "material",
         }
     }
 
@@ -46,6 +50,7 @@ impl RenderField {
             RenderField::Velocity => "|u| (m/s)",
             RenderField::Pressure => "p (Pa)",
             RenderField::Density => "ρ (kg/m³)",
+            RenderField::Material => "fluid material",
         }
     }
 
@@ -58,6 +63,7 @@ impl RenderField {
                 .collect(),
             RenderField::Pressure => f.pressure.clone(),
             RenderField::Density => f.density.clone(),
+            RenderField::Material => f.material.iter().map(|&m| f64::from(m)).collect(),
         }
     }
 }

@@ -263,6 +263,8 @@ pub struct Frame {
     pub kind: Vec<i32>,
     /// Rigid-body index per point, −1 for none (all −1 for a file without a `body` array).
     pub body: Vec<i32>,
+    /// Fluid material index per point (all 0 for a file without a `material` array).
+    pub material: Vec<i32>,
     /// Apparent dynamic viscosity per point (Pa·s), when the file has a [`VISCOSITY_ARRAY`].
     pub viscosity: Option<Vec<f64>>,
 }
@@ -336,6 +338,14 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
     } else {
         vec![-1; kind.len()]
     };
+    let material = if text.contains("Name=\"material\"") {
+        array_bytes(path, &text, "material")?
+            .chunks_exact(4)
+            .map(|c| i32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect()
+    } else {
+        vec![0; kind.len()]
+    };
     let frame = Frame {
         time,
         points: vec3(f64s("Points")?),
@@ -344,6 +354,7 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
         density: f64s("density")?,
         kind,
         body,
+        material,
         viscosity: if text.contains(&format!("Name=\"{VISCOSITY_ARRAY}\"")) {
             Some(f64s(VISCOSITY_ARRAY)?)
         } else {
@@ -357,6 +368,7 @@ pub fn read_vtp(path: &Path) -> Result<Frame> {
         frame.density.len(),
         frame.kind.len(),
         frame.body.len(),
+        frame.material.len(),
         frame.viscosity.as_ref().map_or(n, Vec::len),
     ]
     .iter()
