@@ -428,7 +428,21 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
+/// Output piped into `head` or the like ends quietly when the reader closes the pipe, as the
+/// Unix default has it: the Rust runtime ignores SIGPIPE, so a `println!` on the closed pipe
+/// would panic with a backtrace instead.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: `signal` with SIG_DFL only resets the disposition; no handler runs, and it is
+    // called at the start of `main`, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

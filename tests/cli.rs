@@ -84,3 +84,19 @@ fn a_small_study_prints_json_on_stdout() {
     assert!(dir.join("convergence_2d_full.png").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn output_piped_into_a_reader_that_stops_early_ends_without_a_panic() {
+    // `true` closes the pipe at once, before `check` has built its report and prints it.
+    let script = format!(
+        "'{}' check examples/landslide_into_reservoir.toml | true",
+        env!("CARGO_BIN_EXE_ryushi")
+    );
+    let out = std::process::Command::new("sh")
+        .args(["-c", &script])
+        .output()
+        .expect("sh runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.status.success(), "{err}");
+}
