@@ -793,8 +793,23 @@ fn validate_cylinder(args: CylinderArgs) -> Result<(), Failure> {
     );
     if fine.strouhal > 0.0 {
         println!(
-            "St error {:+.2} % against Williamson",
-            100.0 * (fine.strouhal / fine.strouhal_ref - 1.0)
+            "St error {:+.2} % against Williamson (from {:.1} shedding periods in the statistics window)",
+            100.0 * (fine.strouhal / fine.strouhal_ref - 1.0),
+            fine.window_periods
+        );
+        if fine.window_periods < ryushi::validate::cylinder::MIN_WINDOW_PERIODS {
+            println!(
+                "warning: fewer than {} periods in the statistics window: the spectrum resolves St only to about 1/{:.1} of itself (a later --end-time or an earlier --average-from)",
+                ryushi::validate::cylinder::MIN_WINDOW_PERIODS,
+                fine.window_periods
+            );
+        }
+    } else if args.re >= 47.0 && !args.schafer_turek {
+        let window = fine.window;
+        println!(
+            "no vortex shedding found in the statistics window: its {:.1} D/U hold {:.1} periods of Williamson's St; a shedding lift must show at least 2 periods and a 1 D/U-averaged amplitude above 0.02 (a later --end-time or an earlier --average-from)",
+            window,
+            window * fine.strouhal_ref
         );
     }
     if let Some((a, b)) = drag {

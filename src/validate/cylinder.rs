@@ -156,6 +156,11 @@ impl CylinderConfig {
     }
 }
 
+/// Fewest shedding periods in the statistics window for a Strouhal number that the lift's
+/// spectrum resolves to better than about 1/4 of itself (the frequency bins are 1/T apart for a
+/// window of length T).
+pub const MIN_WINDOW_PERIODS: f64 = 4.0;
+
 /// The outcome of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct CylinderReport {
@@ -187,6 +192,12 @@ pub struct CylinderReport {
     pub strouhal: f64,
     /// Williamson's (1988) St at this Re (for 49 < Re < 178; an extrapolation outside).
     pub strouhal_ref: f64,
+    /// Shedding periods in the statistics window (its length in D/U × `strouhal`; 0 for a
+    /// steady wake): the spectrum's St is resolved to about one part in this many, so a window
+    /// of fewer than [`MIN_WINDOW_PERIODS`] gives a coarse St.
+    pub window_periods: f64,
+    /// Length of the statistics window (D/U).
+    pub window: f64,
     /// Recirculation length behind the cylinder over D (0 when there is no reversed flow on
     /// the wake axis at the end).
     pub recirculation_length: f64,
@@ -883,6 +894,10 @@ pub fn run_cylinder(
     } else {
         0.0
     };
+    let window_length = match (lift.first(), lift.last()) {
+        (Some(a), Some(b)) => b.0 - a.0,
+        _ => 0.0,
+    };
     let report = CylinderReport {
         benchmark: "cylinder",
         re: config.re,
@@ -895,6 +910,8 @@ pub fn run_cylinder(
         cl_amp,
         strouhal,
         strouhal_ref: williamson_strouhal(config.re),
+        window_periods: window_length * strouhal,
+        window: window_length,
         recirculation_length: flow.recirculation_length(),
         particles: flow.sim.particles.len(),
         fluid_start,
