@@ -36,7 +36,7 @@ enum Command {
     Run(RunArgs),
     /// Validate a case file without running it: particle counts, Δt, steps, memory, problems.
     Check(CheckArgs),
-    /// Write a commented example case: cavity, dam-break-2d, sloshing-tank, couette.
+    /// Write a commented example case: cavity, dam-break-2d, sloshing-tank, couette, landslide.
     New(NewArgs),
     /// Draw PNG frames of a run's output (particles coloured by a field).
     Render(RenderArgs),
@@ -65,7 +65,7 @@ struct CheckArgs {
 
 #[derive(Args)]
 struct NewArgs {
-    /// Template: cavity, dam-break-2d, sloshing-tank or couette.
+    /// Template: cavity, dam-break-2d, sloshing-tank, couette or landslide.
     template: String,
     /// Folder to write it into.
     #[arg(default_value = ".")]

@@ -79,7 +79,7 @@ fn the_examples_check_cleanly_and_the_free_surface_ones_say_they_have_one() {
 fn new_writes_every_template_which_checks_and_refuses_to_overwrite() {
     let dir = tempfile::tempdir().expect("temp dir");
     let d = dir.path().to_str().expect("UTF-8");
-    for t in ["cavity", "dam-break-2d", "sloshing-tank", "couette"] {
+    for t in ryushi::case::templates::TEMPLATES.map(|t| t.0) {
         let (code, out, err) = ryushi(&["new", t, d]);
         assert_eq!(code, 0, "{t}: {err}");
         let file = out.trim().strip_prefix("wrote ").expect("names the file");

@@ -5,7 +5,7 @@ use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// (template name, file name, text) of every template.
-pub const TEMPLATES: [(&str, &str, &str); 4] = [
+pub const TEMPLATES: [(&str, &str, &str); 5] = [
     (
         "cavity",
         "cavity.toml",
@@ -25,6 +25,11 @@ pub const TEMPLATES: [(&str, &str, &str); 4] = [
         "couette",
         "couette.toml",
         include_str!("../../examples/couette.toml"),
+    ),
+    (
+        "landslide",
+        "landslide_into_reservoir.toml",
+        include_str!("../../examples/landslide_into_reservoir.toml"),
     ),
 ];
 
