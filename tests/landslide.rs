@@ -103,6 +103,16 @@ fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() 
         debris_in_water > 20,
         "{debris_in_water} debris particles in the reservoir"
     );
+    // No fluid inside the bench (x < 1.6 m below its top rows) or under the floor: fluid does
+    // not enter walls (the wall guard of free-surface cases).
+    let inside = (0..last.points.len())
+        .filter(|&i| last.is_fluid(i))
+        .filter(|&i| {
+            let x = last.points[i];
+            (x[0] < 1.6 - DX / 2.0 && x[1] < -0.075 - DX / 2.0) || x[1] < -0.5
+        })
+        .count();
+    assert_eq!(inside, 0, "fluid particles inside the walls");
     // Water is material 0, the debris 1: its particles are the converted ones.
     let debris = (0..last.points.len())
         .filter(|&i| last.is_fluid(i) && last.material[i] == 1)

@@ -17,7 +17,7 @@ pub use model::{
 };
 pub use scene::{
     ExtraParticles, ParticleKindCount, RegionCount, Scene, build_scene, build_scene_with,
-    position_update_for, wall_pressure_for,
+    position_update_for, wall_guard_for, wall_pressure_for,
 };
 pub use validate::{Problem, validate_case};
 

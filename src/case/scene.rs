@@ -125,6 +125,7 @@ pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
         max_dt: case.max_dt.unwrap_or(f64::INFINITY),
         position_update: position_update_for(free_surface.is_some()),
         wall_pressure: wall_pressure_for(free_surface.is_some()),
+        wall_guard: wall_guard_for(free_surface.is_some()),
         free_surface,
         ..IsphOptions::default()
     }
@@ -174,6 +175,13 @@ pub fn position_update_for(free_surface: bool) -> crate::fluid::PositionUpdate {
     } else {
         crate::fluid::PositionUpdate::Trapezoidal
     }
+}
+
+/// The wall guard of a case ([`IsphOptions::wall_guard`]): on for a flow with a free surface,
+/// whose impacts can carry fluid into a wall, at
+/// [`FREE_SURFACE_WALL_GUARD`](crate::fluid::FREE_SURFACE_WALL_GUARD); off for an enclosed flow.
+pub fn wall_guard_for(free_surface: bool) -> Option<f64> {
+    free_surface.then_some(crate::fluid::FREE_SURFACE_WALL_GUARD)
 }
 
 /// The corrector's wall pressure of a case: pairwise for a flow with a free surface (impacts),

@@ -18,6 +18,7 @@
 
 mod open;
 mod viscous;
+mod wall_guard;
 
 pub use open::OpenFlowCounts;
 pub use viscous::{ViscousForm, ViscousSolve};
@@ -88,6 +89,11 @@ pub struct IsphOptions<const D: usize> {
     pub viscous_solve: ViscousSolve,
     /// With a variable viscosity: ∇·(ν∇u) alone or the full ∇·(2νD).
     pub viscous_form: ViscousForm,
+    /// The wall guard ([`wall_guard`]): a fluid particle that the step would bring closer than
+    /// this fraction of its spacing to a wall particle is put back to that distance and loses
+    /// its velocity towards it (MPS's collision model, Lee et al. 2011). `None`: off (the
+    /// default); case files with a free surface turn it on at 0.6.
+    pub wall_guard: Option<f64>,
 }
 
 /// The wall pressure in the corrector's gradient ∇p_i = Σ_j g_ij (p_j − p_i).
@@ -120,6 +126,12 @@ pub enum PositionUpdate {
     Projected,
 }
 
+/// The wall guard's distance ([`IsphOptions::wall_guard`]) of the free-surface cases, as a
+/// fraction of the particle spacing: closer than a fluid particle next to a wall ever is on the
+/// lattice (a spacing), farther than the half spacing at which a particle passes between two
+/// wall particles of a row.
+pub const FREE_SURFACE_WALL_GUARD: f64 = 0.6;
+
 impl<const D: usize> Default for IsphOptions<D> {
     fn default() -> Self {
         IsphOptions {
@@ -142,6 +154,7 @@ impl<const D: usize> Default for IsphOptions<D> {
             rheology: Vec::new(),
             viscous_solve: ViscousSolve::Explicit,
             viscous_form: ViscousForm::Laplacian,
+            wall_guard: None,
         }
     }
 }
@@ -209,6 +222,8 @@ pub struct StepReport {
     pub viscous_iterations: usize,
     /// Largest kinematic viscosity of a fluid particle in the step (m²/s).
     pub max_viscosity: f64,
+    /// Fluid particles the wall guard put back from a wall ([`IsphOptions::wall_guard`]).
+    pub wall_guarded: usize,
     /// Wall-clock time per phase.
     pub phases: PhaseTimes,
 }
@@ -1082,6 +1097,21 @@ impl<const D: usize> Isph<D> {
             }
             None => (vec![SVector::zeros(); n], u_new),
         };
+        // The step's displacement of each fluid particle, then the wall guard on it.
+        let mut step: Vec<SVector<f64, D>> = moved.iter().zip(&shift).map(|(m, s)| m + s).collect();
+        let mut u_new = u_new;
+        let guarded = match opts.wall_guard {
+            Some(fraction) => wall_guard::guard_walls(
+                graph,
+                &is_fluid,
+                &volume,
+                &p.velocity,
+                fraction,
+                &mut step,
+                &mut u_new,
+            ),
+            None => 0,
+        };
         let div_new = ops.gradient.divergence(graph, &u_new);
         let mut max_speed: f64 = 0.0;
         let mut ke = 0.0;
@@ -1128,7 +1158,7 @@ impl<const D: usize> Isph<D> {
         let surface_particles = surface.iter().filter(|&&s| s).count();
         for i in 0..n {
             if is_fluid[i] {
-                self.particles.position[i] += moved[i] + shift[i];
+                self.particles.position[i] += step[i];
                 self.particles.velocity[i] = u_new[i];
             }
         }
@@ -1171,6 +1201,7 @@ impl<const D: usize> Isph<D> {
             fallbacks,
             viscous_iterations,
             max_viscosity,
+            wall_guarded: guarded,
             phases,
         })
     }

@@ -119,6 +119,7 @@ fn series_columns(case: &Case) -> Vec<String> {
         "density_error",
         "max_viscosity",
         "viscous_iterations",
+        "wall_guarded",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -182,6 +183,7 @@ fn series_row<const D: usize>(
         // density ρ₀ times the report's largest ν, to the bit).
         largest_dynamic_viscosity(sim),
         r.viscous_iterations as f64,
+        r.wall_guarded as f64,
     ];
     if let Some(o) = sim.open_flow_counts() {
         row.extend([o.fluid, o.inlet, o.outlet, o.created, o.deleted].map(|n| n as f64));
@@ -242,6 +244,7 @@ fn initial_report<const D: usize>(sim: &Isph<D>) -> StepReport {
             .filter(|&i| p.kind[i] == ParticleKind::Fluid)
             .map(|i| sim.viscosity()[i])
             .fold(0.0, f64::max),
+        wall_guarded: 0,
         phases: Default::default(),
     }
 }
@@ -512,6 +515,7 @@ pub fn run_scene<const D: usize>(
         // reference densities depend on it).
         options.position_update = crate::case::position_update_for(free_surface.is_some());
         options.wall_pressure = crate::case::wall_pressure_for(free_surface.is_some());
+        options.wall_guard = crate::case::wall_guard_for(free_surface.is_some());
         options.free_surface = free_surface;
         sim = Simulation::new(&scene, &options, case)?;
     }

@@ -26,9 +26,10 @@ pub const DAMBREAK_REFERENCE: &str = include_str!("../../reference/dambreak_mart
 /// (1996) (m).
 pub const COLUMN_WIDTH: f64 = 0.146;
 
-/// Height of the tank walls in units of a (twice the column: the run-up jet on the far wall
-/// climbs past 3a).
-pub const TANK_HEIGHT: f64 = 4.0;
+/// Height of the tank walls in units of a (three times the column: the run-up jet on the far
+/// wall climbs past 3a, and with walls 4a high its spray left the tank over them — 15 of 3 200
+/// particles at 40 across).
+pub const TANK_HEIGHT: f64 = 6.0;
 
 /// Gravitational acceleration of the benchmark (m/s²).
 pub const GRAVITY: f64 = 9.81;
@@ -288,7 +289,7 @@ pub fn probe_pressure(sim: &Isph<2>, dx: f64) -> f64 {
 }
 
 /// The fluid column [0, a]×[0, 2a] on the lattice (i + ½)Δx, Δx = a/nx, in a tank [0, 4a]×[0,
-/// 4a] of wall particles (enough layers for a full support) open at the top; ρ₀ = 1000 kg/m³,
+/// [`TANK_HEIGHT`] a] of wall particles (enough layers for a full support) open at the top; ρ₀ = 1000 kg/m³,
 /// ν = 10⁻⁶ m²/s, g = 9.81 m/s² downwards.
 pub fn build_dambreak(cfg: &DamBreakConfig) -> Result<Isph<2>> {
     if !(4..=1000).contains(&cfg.nx) {
@@ -340,6 +341,7 @@ pub fn build_dambreak(cfg: &DamBreakConfig) -> Result<Isph<2>> {
         free_surface: Some(cfg.free_surface),
         position_update: PositionUpdate::Projected,
         wall_pressure: WallPressure::Pairwise,
+        wall_guard: Some(crate::fluid::FREE_SURFACE_WALL_GUARD),
         ..IsphOptions::default()
     };
     let mut sim = Isph::new(particles, kernel, options)?;
