@@ -620,7 +620,8 @@ pub fn write_histories(r: &DamBreakResult, dir: &std::path::Path) -> Result<()> 
 }
 
 /// Writes `snapshot_T{T}.png`: the fluid particles at the solver's time coloured by pressure
-/// over [0, ρ₀ g 2a] (the initial hydrostatic range; walls white).
+/// over [0, ρ₀ g 2a] (the initial hydrostatic range; walls white, drawn up to a/2 above the
+/// highest fluid particle).
 pub fn plot_snapshot(
     sim: &Isph<2>,
     t_label: f64,
@@ -631,7 +632,17 @@ pub fn plot_snapshot(
     let mut pts = Vec::new();
     let mut val = Vec::new();
     let p_max = sim.options().density * GRAVITY * 2.0 * COLUMN_WIDTH;
+    // The tank's walls up to half a column width above the highest fluid particle (the
+    // tank is taller than the flow ever is at most times).
+    let top = (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+        .map(|i| p.position[i][1])
+        .fold(0.0, f64::max)
+        + 0.5 * COLUMN_WIDTH;
     for i in 0..p.len() {
+        if p.kind[i] == ParticleKind::Wall && p.position[i][1] > top {
+            continue;
+        }
         pts.push((p.position[i][0], p.position[i][1]));
         val.push(if p.kind[i] == ParticleKind::Wall {
             0.5 * p_max
