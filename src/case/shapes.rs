@@ -26,6 +26,14 @@ impl Lattice {
             .collect()
     }
 
+    /// The index of the lattice point nearest to `x` (the inverse of [`Lattice::point`]).
+    pub fn cell_of(&self, x: &[f64]) -> Vec<i64> {
+        x.iter()
+            .zip(&self.origin)
+            .map(|(&v, o)| ((v - o) / self.spacing - 0.5).round() as i64)
+            .collect()
+    }
+
     /// The index range [first, last] of lattice points with coordinate in [lo, hi] on an axis.
     fn range(&self, axis: usize, lo: f64, hi: f64) -> (i64, i64) {
         let o = self.origin[axis];

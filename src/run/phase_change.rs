@@ -48,13 +48,6 @@ pub struct PhaseChangeRecord {
     pub wall_mass: f64,
 }
 
-/// The lattice cell of point `x` (the case's lattice: origin + (i + ½)Δx).
-fn cell<const D: usize>(case: &Case, x: &nalgebra::SVector<f64, D>) -> Vec<i64> {
-    (0..D)
-        .map(|k| ((x[k] - case.lattice_origin[k]) / case.spacing - 0.5).round() as i64)
-        .collect()
-}
-
 /// Solid particles on a lattice point of the fluid or wall regions: the regions must not
 /// overlap (the first shared point of each solid region is reported).
 fn overlap_problems<const D: usize>(
@@ -62,11 +55,17 @@ fn overlap_problems<const D: usize>(
     scene: &crate::case::Scene<D>,
     bodies: &[Solid<D>],
 ) -> Vec<Problem> {
+    let lattice = crate::case::shapes::Lattice {
+        origin: case.lattice_origin.clone(),
+        spacing: case.spacing,
+        default_layers: 1,
+    };
+    let cell = |x: &nalgebra::SVector<f64, D>| lattice.cell_of(x.as_slice());
     let mut owner: HashMap<Vec<i64>, usize> = HashMap::new();
     let mut first = 0;
     for (ri, count) in scene.regions.iter().enumerate() {
         for i in first..first + count.particles {
-            owner.insert(cell(case, &scene.particles.position[i]), ri);
+            owner.insert(cell(&scene.particles.position[i]), ri);
         }
         first += count.particles;
     }
@@ -77,7 +76,7 @@ fn overlap_problems<const D: usize>(
             .position
             .iter()
             .take(body.len())
-            .find_map(|x| owner.get(&cell(case, x)).map(|&ri| (x, ri)))
+            .find_map(|x| owner.get(&cell(x)).map(|&ri| (x, ri)))
         {
             let other = &case.regions[ri];
             problems.push(Problem {
