@@ -313,6 +313,10 @@ struct DambreakArgs {
     /// Laplacian for the PPE and viscous term: standard, 2nd, 2nd_decoupled, cubic.
     #[arg(long, default_value = "2nd")]
     laplacian: String,
+    /// The linear pressure field the surface band's standard rows are completed with:
+    /// hydrostatic (ρ₀ g) or last_gradient (each particle's ∇p of the last step).
+    #[arg(long, default_value = "hydrostatic")]
+    band_completion: String,
     /// Print the result as one JSON object on stdout (progress goes to stderr).
     #[arg(long)]
     json: bool,
@@ -1380,6 +1384,16 @@ fn validate_dambreak(args: DambreakArgs) -> Result<(), Failure> {
         return Err(bad_input(format!("--alpha {}", args.alpha), "α ≥ 0"));
     }
     cfg.alpha = args.alpha;
+    cfg.band_completion = match args.band_completion.as_str() {
+        "hydrostatic" => ryushi::fluid::BandCompletion::Hydrostatic,
+        "last_gradient" => ryushi::fluid::BandCompletion::LastGradient,
+        other => {
+            return Err(bad_input(
+                format!("--band-completion {other}"),
+                "hydrostatic or last_gradient",
+            ));
+        }
+    };
     if !args.no_plot {
         create_out_dir(&args.out)?;
     }

@@ -251,3 +251,31 @@ fn a_frictional_material_gets_the_pressure_gradient_predictor() {
     let fs = build_scene::<2>(&scan).unwrap().options.free_surface;
     assert!(fs.is_some_and(|f| f.scan));
 }
+
+/// `solver.band_completion` reaches the solver, and a bad value names the key and the choices.
+#[test]
+fn the_band_completion_is_a_solver_key() {
+    use ryushi::fluid::BandCompletion;
+    let water = "[materials.water]\nviscosity = 1e-6\n";
+    let default = case(water, ONE_FLUID).expect("valid");
+    assert_eq!(default.solver.band_completion, BandCompletion::Hydrostatic);
+    let last = case(
+        &format!("[solver]\nband_completion = \"last_gradient\"\n{water}"),
+        ONE_FLUID,
+    )
+    .expect("valid");
+    assert_eq!(
+        build_scene::<2>(&last).unwrap().options.band_completion,
+        BandCompletion::LastGradient
+    );
+    let bad = case(
+        &format!("[solver]\nband_completion = \"linear\"\n{water}"),
+        ONE_FLUID,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        bad.contains("solver.band_completion") && bad.contains("last_gradient"),
+        "{bad}"
+    );
+}

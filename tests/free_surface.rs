@@ -146,3 +146,52 @@ fn the_scan_finds_a_column_squeezed_against_a_wall() {
         "the scan flags {inside} particles inside the block"
     );
 }
+
+/// The top of a collapsing dam-break column (20 particles across, to t = 0.07 s) falls as one
+/// with the last-gradient completion of the surface band (`BandCompletion::LastGradient`): in
+/// the middle column the top four particles keep their spacing and move at one speed, as the
+/// smooth incompressible flow does over 3 Δx. With the hydrostatic completion the second row,
+/// whose standard gradient row saw (I − M)(ρ₀ g − ∇p), fell at 0.78 g under a surface row at g:
+/// their gap closed to 0.57 Δx and their speeds differed by 14 % (docs/isph.md).
+#[test]
+fn the_top_of_a_collapsing_column_falls_as_one() {
+    use ryushi::fluid::BandCompletion;
+    use ryushi::validate::dambreak::{DamBreakConfig, build_dambreak};
+    let nx = 20;
+    let mut cfg = DamBreakConfig::new(nx);
+    cfg.band_completion = BandCompletion::LastGradient;
+    let mut sim = build_dambreak(&cfg).unwrap();
+    let dx = 0.146 / nx as f64;
+    // The middle column's particles, by id (column 10 of 20 from the left wall).
+    let x_mid = 9.5 * dx;
+    let column: Vec<u64> = (0..sim.particles.len())
+        .filter(|&i| {
+            sim.particles.kind[i] == ParticleKind::Fluid
+                && (sim.particles.position[i][0] - x_mid).abs() < 0.1 * dx
+        })
+        .map(|i| sim.particles.id[i])
+        .collect();
+    assert_eq!(column.len(), 2 * nx);
+    while sim.time < 0.07 {
+        sim.step().unwrap();
+    }
+    let p = &sim.particles;
+    let mut top: Vec<usize> = (0..p.len())
+        .filter(|&i| column.contains(&p.id[i]))
+        .collect();
+    top.sort_by(|&a, &b| p.position[b][1].total_cmp(&p.position[a][1]));
+    let top = &top[..4];
+    for w in top.windows(2) {
+        let gap = (p.position[w[0]] - p.position[w[1]]).norm() / dx;
+        assert!(gap > 0.95, "gap of {gap} Δx between rows near the top");
+    }
+    let v: Vec<f64> = top.iter().map(|&i| p.velocity[i][1]).collect();
+    let mean = v.iter().sum::<f64>() / 4.0;
+    assert!(mean < -0.5, "the top falls at {mean} m/s");
+    for vi in &v {
+        assert!(
+            ((vi - mean) / mean).abs() < 0.02,
+            "speeds {v:?} near the top of the column"
+        );
+    }
+}

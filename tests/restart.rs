@@ -2,7 +2,7 @@
 //! back, a new solver from it, N/2 more steps give bitwise the same particles.
 
 use ryushi::case::{build_scene, load_case};
-use ryushi::fluid::Isph;
+use ryushi::fluid::{Isph, IsphState};
 use ryushi::io::checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
 use std::path::Path;
 
@@ -17,6 +17,23 @@ fn bits(sim: &Isph<2>) -> Vec<u64> {
     }
     b.push(sim.time.to_bits());
     b
+}
+
+/// `state` written to a checkpoint file and read back.
+fn through_checkpoint(state: IsphState<2>, case_name: &str) -> IsphState<2> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("checkpoint.bin");
+    write_checkpoint(
+        &path,
+        &Checkpoint {
+            case_name: case_name.into(),
+            state,
+            frames: vec![],
+            next_output: 0.0,
+        },
+    )
+    .expect("written");
+    read_checkpoint::<2>(&path).expect("read").state
 }
 
 #[test]
@@ -37,26 +54,44 @@ fn n_steps_equal_n_over_2_then_a_checkpoint_restart_then_n_over_2_bit_for_bit() 
     for _ in 0..n / 2 {
         first.step().expect("step");
     }
-    let dir = tempfile::tempdir().expect("temp dir");
-    let path = dir.path().join("checkpoint.bin");
-    write_checkpoint(
-        &path,
-        &Checkpoint {
-            case_name: case.name.clone(),
-            state: first.state(),
-            frames: vec![],
-            next_output: 0.0,
-        },
-    )
-    .expect("written");
+    let state = through_checkpoint(first.state(), &case.name);
     drop(first);
-    let c = read_checkpoint::<2>(&path).expect("read");
     let fresh = build_scene::<2>(&case).expect("scene");
-    let mut resumed = Isph::from_state(c.state, fresh.kernel, fresh.options).expect("restored");
+    let mut resumed = Isph::from_state(state, fresh.kernel, fresh.options).expect("restored");
     for _ in 0..n / 2 {
         resumed.step().expect("step");
     }
     assert_eq!(resumed.steps, straight.steps);
+    assert!(
+        bits(&resumed) == bits(&straight),
+        "restart changed the result"
+    );
+}
+
+/// The same with a free surface and the last-gradient completion of the surface band, whose
+/// per-particle gradients are part of the state (a dam break, 10 particles across).
+#[test]
+fn the_last_gradient_band_completion_restarts_bit_for_bit() {
+    use ryushi::fluid::BandCompletion;
+    use ryushi::validate::dambreak::{DamBreakConfig, build_dambreak};
+    let mut cfg = DamBreakConfig::new(10);
+    cfg.band_completion = BandCompletion::LastGradient;
+    let n = 8;
+    let mut straight = build_dambreak(&cfg).expect("dam break");
+    for _ in 0..n {
+        straight.step().expect("step");
+    }
+    let mut first = build_dambreak(&cfg).expect("dam break");
+    for _ in 0..n / 2 {
+        first.step().expect("step");
+    }
+    let state = through_checkpoint(first.state(), "dam break");
+    let (kernel, options) = (*first.kernel(), first.options().clone());
+    drop(first);
+    let mut resumed = Isph::from_state(state, kernel, options).expect("restored");
+    for _ in 0..n / 2 {
+        resumed.step().expect("step");
+    }
     assert!(
         bits(&resumed) == bits(&straight),
         "restart changed the result"

@@ -268,6 +268,8 @@ pub struct SolverSettings {
     pub predictor_pressure: bool,
     /// Marrone et al.'s scan in the free-surface detection ([`crate::fluid::FreeSurface::scan`]).
     pub free_surface_scan: bool,
+    /// The surface band's completion ([`crate::fluid::BandCompletion`]).
+    pub band_completion: crate::fluid::BandCompletion,
 }
 
 /// `solver.free_surface`: the free-surface detection of the ISPH step (NOTES §1.5).

@@ -121,6 +121,7 @@ pub fn case_options<const D: usize>(case: &Case) -> IsphOptions<D> {
         viscous_form: case.solver.viscous_form,
         viscous_stencil: case.solver.viscous_stencil,
         predictor_pressure: case.solver.predictor_pressure,
+        band_completion: case.solver.band_completion,
         gravity: vec_d(&case.gravity),
         alpha: case.solver.alpha,
         gradient: case.solver.gradient,

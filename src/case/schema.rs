@@ -251,6 +251,8 @@ pub struct Solver {
     pub predictor_pressure: Option<bool>,
     /// Whether free-surface detection adds Marrone et al.'s (2010) scan (default false).
     pub free_surface_scan: Option<bool>,
+    /// The surface band's completion: `hydrostatic` (default) or `last_gradient`.
+    pub band_completion: Option<String>,
 }
 
 /// `[materials.NAME]`.

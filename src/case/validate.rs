@@ -9,7 +9,7 @@ use super::model::{
 use super::parse::closest;
 use super::schema::{AngularVelocity, CaseFile, Shape};
 use crate::fluid::rheology::{Regularisation, Rheology, ViscosityModel};
-use crate::fluid::{Shifting, ViscousForm, ViscousSolve, ViscousStencil};
+use crate::fluid::{BandCompletion, Shifting, ViscousForm, ViscousSolve, ViscousStencil};
 use crate::kernel::KernelKind;
 use crate::linalg::{KrylovOptions, Preconditioner};
 use crate::operators::{GradientModel, LaplacianModel};
@@ -65,6 +65,14 @@ pub fn viscous_form_name(v: ViscousForm) -> &'static str {
     match v {
         ViscousForm::Laplacian => "laplacian",
         ViscousForm::FullStress => "full_stress",
+    }
+}
+
+/// The case-file name of a surface-band completion.
+pub fn band_completion_name(b: BandCompletion) -> &'static str {
+    match b {
+        BandCompletion::Hydrostatic => "hydrostatic",
+        BandCompletion::LastGradient => "last_gradient",
     }
 }
 
@@ -420,11 +428,23 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
             viscous_stencil_name,
         )
         .unwrap_or(ViscousStencil::Operator);
+    let band_completion = c
+        .name(
+            "solver.band_completion",
+            sv.band_completion.as_deref().unwrap_or("hydrostatic"),
+            &[BandCompletion::Hydrostatic, BandCompletion::LastGradient],
+            band_completion_name,
+        )
+        .unwrap_or(BandCompletion::Hydrostatic);
     let mut solver = SolverSettings {
         laplacian,
         gradient,
         alpha,
-        shifting: (coefficient > 0.0).then_some(Shifting { coefficient, cap }),
+        shifting: (coefficient > 0.0).then_some(Shifting {
+            coefficient,
+            cap,
+            ..Shifting::default()
+        }),
         krylov: KrylovOptions {
             preconditioner,
             relative_tolerance: tolerance,
@@ -441,6 +461,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         // Set once the fluid materials are known (the default depends on them).
         predictor_pressure: false,
         free_surface_scan: sv.free_surface_scan.unwrap_or(false),
+        band_completion,
     };
 
     // [materials]

@@ -108,6 +108,31 @@ pub struct IsphOptions<const D: usize> {
     /// hydrostatic one — a frictional law's yield stress μ p with it (`tests/basal_friction.rs`).
     /// Off by default.
     pub predictor_pressure: bool,
+    /// The linear pressure field the surface band's standard rows are completed with
+    /// ([`BandCompletion`]); hydrostatic by default.
+    pub band_completion: BandCompletion,
+}
+
+/// The linear pressure field p ≈ p_i + G_i·(x − x_i) with which the standard gradient and
+/// Laplacian rows of the surface band (a support truncated by the free surface, which sees only
+/// part of a linear field: Σ_j g_ij G·x_ij = M_i G with M_i ≠ I) are completed:
+/// ⟨∇p⟩_i = Σ_j g_ij (p_j − p_i) + (I − M_i) G_i, and the PPE row's Σ_j c_ij G_i·x_ij moved to
+/// the right-hand side (docs/isph.md, "Free surface").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BandCompletion {
+    /// G_i = ρ₀ g: exact for still water (`tests/still_water.rs`), but in an accelerating flow,
+    /// where ∇p ≠ ρ₀ g, the band's rows see (I − M_i)(ρ₀ g − ∇p) that the surface particles
+    /// (corrected gradient) and the interior do not: at the top of a collapsing dam-break column
+    /// (∇p ≈ 0.25 ρ₀ g) the second row fell at 0.78 g under a surface row at g, the pressure
+    /// alternated row by row, and within 0.07 s the top two rows closed to 0.57 Δx.
+    #[default]
+    Hydrostatic,
+    /// G_i = the particle's ∇p of the last step (ρ₀ g before the first): exact for every linear
+    /// field that changes slowly, and the hydrostatic completion again in still water; the
+    /// correction it adds converges as (I − M_i)ᵏ over the steps. The collapsing column's rows
+    /// then fall together (velocities within 0.3 %, `tests/free_surface.rs`); the gradients are
+    /// part of the checkpoint ([`super::IsphState::pressure_gradient`]).
+    LastGradient,
 }
 
 /// The wall pressure in the corrector's gradient ∇p_i = Σ_j g_ij (p_j − p_i).
@@ -171,6 +196,7 @@ impl<const D: usize> Default for IsphOptions<D> {
             viscous_stencil: ViscousStencil::Operator,
             wall_guard: None,
             predictor_pressure: false,
+            band_completion: BandCompletion::Hydrostatic,
         }
     }
 }
@@ -293,6 +319,9 @@ pub struct Isph<const D: usize> {
     viscosity: Vec<f64>,
     /// The implicit viscous system, reassembled every step.
     viscous_matrix: CsrMatrix,
+    /// Each fluid particle's pressure gradient ∇p in the last step (zero before the first, and
+    /// for particles without one): the completion gradient of the surface band's rows.
+    last_pressure_gradient: Vec<SVector<f64, D>>,
 }
 
 impl<const D: usize> Isph<D> {
@@ -396,6 +425,7 @@ impl<const D: usize> Isph<D> {
             open: None,
             viscosity,
             viscous_matrix: CsrMatrix::with_columns(0),
+            last_pressure_gradient: vec![SVector::zeros(); n],
         })
     }
 
@@ -501,6 +531,7 @@ impl<const D: usize> Isph<D> {
         filter(&mut self.body_force, keep);
         filter(&mut self.buffer, keep);
         filter(&mut self.viscosity, keep);
+        filter(&mut self.last_pressure_gradient, keep);
         self.amg = None;
         self.pending_amg = None;
         self.matrix = CsrMatrix::with_columns(0);
@@ -726,6 +757,15 @@ impl<const D: usize> Isph<D> {
                 1.0
             }
         };
+        // The linear pressure field the surface band's standard rows are completed with (they
+        // see only part of a linear field; see `BandCompletion`).
+        let last_gradient = opts.band_completion == BandCompletion::LastGradient;
+        let completion: Vec<SVector<f64, D>> = (0..n)
+            .map(|i| match self.last_pressure_gradient.get(i) {
+                Some(last) if last_gradient && last.norm_squared() > 0.0 => *last,
+                _ => opts.gravity * rest[i],
+            })
+            .collect();
         // ∇p of a pressure field with the pairwise wall pressure (`approach_u`: the velocity whose
         // approach to a wall the Neumann condition stops in one step), the several-density
         // scaling and the band's hydrostatic completion: the corrector's, and the predictor's
@@ -787,7 +827,7 @@ impl<const D: usize> Isph<D> {
                     graph,
                     &ops.gradient.weights,
                     |i| is_fluid[i] && band[i] && !surface[i],
-                    |i| opts.gravity * rest[i],
+                    |i| completion[i],
                     grad_p,
                 )
             } else {
@@ -1070,6 +1110,7 @@ impl<const D: usize> Isph<D> {
                 alpha: opts.alpha,
                 reference_density: &self.reference_density,
                 band: &band,
+                completion: &completion,
                 gravity: opts.gravity,
                 dt,
                 body_particle: &body_particle,
@@ -1272,6 +1313,17 @@ impl<const D: usize> Isph<D> {
             .map(|i| nu[i])
             .fold(0.0, f64::max);
         self.viscosity = nu;
+        if opts.band_completion == BandCompletion::LastGradient {
+            self.last_pressure_gradient = (0..n)
+                .map(|i| {
+                    if is_fluid[i] {
+                        grad_p[i]
+                    } else {
+                        SVector::zeros()
+                    }
+                })
+                .collect();
+        }
         self.surface = surface;
         self.band = band;
         self.time += dt;
@@ -1390,6 +1442,7 @@ impl<const D: usize> Isph<D> {
                 alpha: 0.0,
                 reference_density: &zeros,
                 band: &vec![false; n],
+                completion: &vec![SVector::zeros(); n],
                 gravity: SVector::zeros(),
                 dt: 1.0,
                 body_particle: &self
@@ -1590,6 +1643,7 @@ impl<const D: usize> Isph<D> {
             reference_density: self.reference_density.clone(),
             wall_normal: self.wall_normal.clone(),
             wall_distance: self.wall_distance.clone(),
+            pressure_gradient: self.last_pressure_gradient.clone(),
             preconditioner: match (&self.amg, &self.pending_amg) {
                 (Some((_, step, positions)), _) | (None, Some((step, positions))) => {
                     Some((*step, positions.clone()))
@@ -1643,6 +1697,16 @@ impl<const D: usize> Isph<D> {
             ));
         }
         sim.wall_distance = state.wall_distance;
+        if state.pressure_gradient.len() != n {
+            return Err(Error::invalid(
+                format!(
+                    "solver state with {} pressure gradients for {n} particles",
+                    state.pressure_gradient.len()
+                ),
+                "one pressure gradient per particle",
+            ));
+        }
+        sim.last_pressure_gradient = state.pressure_gradient;
         if let Some((step, positions)) = state.preconditioner {
             if positions.len() != n || step > sim.steps {
                 return Err(Error::invalid(

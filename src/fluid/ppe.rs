@@ -38,6 +38,9 @@ pub(crate) struct PpeInput<'a, const D: usize> {
     /// Fluid particles of the surface band (a surface particle within the support; standard
     /// Laplacian rows): their rows act on p − ρ₀ g·x, and their α term acts on compression only.
     pub band: &'a [bool],
+    /// The linear part of the pressure the band's rows are completed with (Pa/m per particle;
+    /// the hydrostatic ρ₀ g, or the last step's ∇p).
+    pub completion: &'a [SVector<f64, D>],
     pub gravity: SVector<f64, D>,
     pub dt: f64,
     /// Particles of rigid bodies: without a fluid neighbour their row is p = 0 (a body in the
@@ -73,7 +76,7 @@ pub(crate) fn assemble_ppe<const D: usize>(inp: &PpeInput<D>, matrix: &mut CsrMa
                     // reference (the α term only resists compression there) and whose standard
                     // Laplacian rows see a linear field as a source: they act on p − ρ₀ g·x
                     // (its Laplacian is zero, so its row sum goes to the right-hand side).
-                    let c = inp.gravity * rest[i];
+                    let c = inp.completion[i];
                     let hydrostatic: f64 = inp.laplacian[graph.pair_range(i)]
                         .iter()
                         .zip(graph.displacements_of(i))

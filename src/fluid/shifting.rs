@@ -7,13 +7,22 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 
 /// Fickian particle shifting δr = −C h² ∇C_i, |δr| ≤ cap · h (Lind et al. 2012; lecture
-/// defaults C = 0.2, cap 0.2, NOTES §3.2).
+/// defaults C = 0.2, cap 0.2, NOTES §3.2), with Lind et al.'s anti-clumping weight
+/// 1 + R (W_ij/W(Δp))⁴ on each pair of ∇C_i when `anti_clumping` R > 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shifting {
     /// The coefficient C.
     pub coefficient: f64,
     /// Largest shift per step, in units of h.
     pub cap: f64,
+    /// R of the anti-clumping weight 1 + R (W_ij/W(Δp))ⁿ, n = 4, of ∇C_i (Lind et al. 2012
+    /// Eq. 11, after Monaghan's 2000 tensile correction; R = 0.2 in their runs): it strengthens
+    /// the repulsion of pairs closer than the spacing Δp, which the plain ∇W of a Wendland
+    /// kernel, vanishing at r → 0, barely separates. Δp of particle i is V_i^{1/D}. 0 (the
+    /// default): off. In the dam break (20 across) R = 0.2 kept the interior free of pairs
+    /// closer than Δx/2 (0.4 % of the particles at t = 0.3 s, 12 % without), but in the surface
+    /// band it broke the run-up jet into spray that filled the tank; docs/isph.md.
+    pub anti_clumping: f64,
 }
 
 impl Default for Shifting {
@@ -21,6 +30,7 @@ impl Default for Shifting {
         Shifting {
             coefficient: 0.2,
             cap: 0.2,
+            anti_clumping: 0.0,
         }
     }
 }
@@ -49,9 +59,20 @@ pub(crate) fn fickian_shift<const D: usize>(
                 return SVector::zeros();
             }
             let mut grad_c = SVector::<f64, D>::zeros();
+            // W(Δp) at the particle's own spacing, for the anti-clumping weight.
+            let w_spacing = if s.anti_clumping > 0.0 {
+                kernel.w(volume[i].powf(1.0 / D as f64))
+            } else {
+                0.0
+            };
             for (&j, d) in graph.neighbours_of(i).iter().zip(graph.displacements_of(i)) {
                 let dn = d + moved[j as usize] - moved[i];
-                grad_c += kernel.gradient(&(-dn), dn.norm()) * volume[j as usize];
+                let r = dn.norm();
+                let mut weight = volume[j as usize];
+                if w_spacing > 0.0 {
+                    weight *= 1.0 + s.anti_clumping * (kernel.w(r) / w_spacing).powi(4);
+                }
+                grad_c += kernel.gradient(&(-dn), r) * weight;
             }
             let mut dr = grad_c * (-s.coefficient * h * h);
             if let Some((band, normal)) = tangential {
@@ -67,4 +88,55 @@ pub(crate) fn fickian_shift<const D: usize>(
             dr
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+    use crate::neighbours::NeighbourSearch;
+    use crate::scene::lattice_points;
+
+    /// A lattice with one pair squeezed to 0.3 Δx in its middle: the shift pushes the pair
+    /// apart, and Lind et al.'s anti-clumping weight (R = 0.2) pushes it apart harder — the
+    /// plain ∇W of the Wendland kernel is small at 0.3 Δx (it vanishes at r → 0).
+    #[test]
+    fn anti_clumping_separates_a_close_pair_harder() {
+        let dx = 0.01;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2).unwrap();
+        let mut x: Vec<SVector<f64, 2>> =
+            lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [11, 11]);
+        // Particles 60 (5, 5) and 61 (6, 5) in lattice order: move 61 to 0.3 Δx right of 60.
+        let (a, b) = (5 * 11 + 5, 5 * 11 + 6);
+        assert!((x[b][0] - x[a][0] - dx).abs() < 1e-12 && x[b][1] == x[a][1]);
+        x[b][0] = x[a][0] + 0.3 * dx;
+        let graph = NeighbourSearch::new(kernel.support_radius())
+            .unwrap()
+            .build(&x)
+            .unwrap();
+        let n = x.len();
+        let volume = vec![dx * dx; n];
+        let fluid = vec![true; n];
+        let moved = vec![SVector::zeros(); n];
+        let separation = |r: f64| {
+            let s = Shifting {
+                coefficient: 0.2,
+                cap: 1.0,
+                anti_clumping: r,
+            };
+            let dr = fickian_shift(&graph, &kernel, &volume, &fluid, &moved, s, None);
+            // Opening of the pair along x, and no motion across it (symmetry).
+            assert!(dr[a][1].abs() < 1e-15 && dr[b][1].abs() < 1e-15);
+            dr[b][0] - dr[a][0]
+        };
+        let (plain, weighted) = (separation(0.0), separation(0.2));
+        assert!(plain > 0.0, "the plain shift closes the pair: {plain}");
+        // The pair's own term carries 1 + R (W(0.3 Δx)/W(Δx))⁴ ≈ 4 (h = 1.5 Δx) and its nearest
+        // lattice neighbours' terms, which close it, little more than 1 + R: the opening grows
+        // several-fold (measured 6.0 ×).
+        assert!(
+            weighted > 3.0 * plain,
+            "anti-clumping opens the pair by {weighted}, plain {plain}"
+        );
+    }
 }

@@ -25,6 +25,9 @@ pub struct IsphState<const D: usize> {
     /// Distance of each wall particle from the wall surface (all zero when not set, see
     /// [`super::Isph::set_wall_distances`]).
     pub wall_distance: Vec<f64>,
+    /// Each particle's pressure gradient of the last step, kept with
+    /// [`super::BandCompletion::LastGradient`] (all zero otherwise).
+    pub pressure_gradient: Vec<SVector<f64, D>>,
     /// The particle positions of the step whose PPE matrix the AMG hierarchy in use was built
     /// from, and that step's index (the hierarchy is kept for several steps,
     /// [`crate::linalg::KrylovOptions::amg_rebuild_interval`]); restoring rebuilds the same

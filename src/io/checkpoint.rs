@@ -6,7 +6,8 @@
 //! UTF-8), particle count (u64), time, steps, last acceleration, next output time, the times of
 //! the frames written so far (u64 count + f64 each), then per-particle arrays (position,
 //! velocity, pressure, density, volume, mass, kind, material, body, id, reference density,
-//! wall normal), and an FNV-1a 64-bit checksum of everything before it.
+//! wall normal, wall distance, last pressure gradient), the preconditioner's build step and
+//! positions, and an FNV-1a 64-bit checksum of everything before it.
 
 use super::atomic::write_atomic;
 use crate::fluid::IsphState;
@@ -18,7 +19,7 @@ use std::path::Path;
 const MAGIC: &[u8; 8] = b"RYUSHICP";
 
 /// Version of the checkpoint layout; a file of another version is refused.
-pub const CHECKPOINT_VERSION: u32 = 3;
+pub const CHECKPOINT_VERSION: u32 = 4;
 
 /// What a checkpoint holds.
 #[derive(Debug, Clone)]
@@ -91,6 +92,8 @@ pub fn checkpoint_bytes<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
     c.state.reference_density.iter().for_each(|&v| w.f64(v));
     w.vecs(&c.state.wall_normal);
     c.state.wall_distance.iter().for_each(|&v| w.f64(v));
+    // Version 4: the last pressure gradients (`BandCompletion::LastGradient`).
+    w.vecs(&c.state.pressure_gradient);
     // Version 2: the preconditioner's build step and positions (flag 0 = none).
     match &c.state.preconditioner {
         Some((step, positions)) => {
@@ -256,6 +259,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
     let reference_density = r.f64s(n)?;
     let wall_normal = r.vecs::<D>(n)?;
     let wall_distance = r.f64s(n)?;
+    let pressure_gradient = r.vecs::<D>(n)?;
     let preconditioner = match r.u32()? {
         0 => None,
         1 => {
@@ -288,6 +292,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> Result<Checkpoint<D>> {
             reference_density,
             wall_normal,
             wall_distance,
+            pressure_gradient,
             preconditioner,
         },
         frames,
@@ -321,6 +326,7 @@ mod tests {
                 reference_density: vec![998.0, 997.5, 999.0, 1000.0],
                 wall_normal: vec![SVector::from([0.0, 0.0, -1.0]); 4],
                 wall_distance: vec![0.0, 0.5, 0.0, 1.5],
+                pressure_gradient: vec![SVector::from([1.0, -2.0, 3.5]); 4],
                 particles: p,
                 time: 0.3,
                 steps: 12,

@@ -7,7 +7,8 @@
 use crate::boundary::box_walls;
 use crate::case::{ProbeQuantity, ProbeSpec};
 use crate::fluid::{
-    FreeSurface, Isph, IsphOptions, PositionUpdate, Shifting, StepReport, WallPressure,
+    BandCompletion, FreeSurface, Isph, IsphOptions, PositionUpdate, Shifting, StepReport,
+    WallPressure,
 };
 use crate::kernel::{Kernel, KernelKind};
 use crate::linalg::KrylovOptions;
@@ -182,6 +183,8 @@ pub struct DamBreakConfig {
     pub krylov: KrylovOptions,
     /// Laplacian of the PPE and the viscous term.
     pub laplacian: LaplacianModel,
+    /// The surface band's completion ([`BandCompletion`]).
+    pub band_completion: BandCompletion,
 }
 
 impl DamBreakConfig {
@@ -205,6 +208,7 @@ impl DamBreakConfig {
                 ..KrylovOptions::default()
             },
             laplacian: LaplacianModel::SecondOrder,
+            band_completion: BandCompletion::Hydrostatic,
         }
     }
 }
@@ -342,6 +346,7 @@ pub fn build_dambreak(cfg: &DamBreakConfig) -> Result<Isph<2>> {
         position_update: PositionUpdate::Projected,
         wall_pressure: WallPressure::Pairwise,
         wall_guard: Some(crate::fluid::FREE_SURFACE_WALL_GUARD),
+        band_completion: cfg.band_completion,
         ..IsphOptions::default()
     };
     let mut sim = Isph::new(particles, kernel, options)?;

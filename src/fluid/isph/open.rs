@@ -235,6 +235,7 @@ impl<const D: usize> Isph<D> {
         self.body_force.push(SVector::zeros());
         self.buffer.push(Buffer::None);
         self.viscosity.push(self.viscosity[i]);
+        self.last_pressure_gradient.push(SVector::zeros());
         k
     }
 }
