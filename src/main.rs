@@ -1384,16 +1384,20 @@ fn validate_dambreak(args: DambreakArgs) -> Result<(), Failure> {
         return Err(bad_input(format!("--alpha {}", args.alpha), "α ≥ 0"));
     }
     cfg.alpha = args.alpha;
-    cfg.band_completion = match args.band_completion.as_str() {
-        "hydrostatic" => ryushi::fluid::BandCompletion::Hydrostatic,
-        "last_gradient" => ryushi::fluid::BandCompletion::LastGradient,
-        other => {
-            return Err(bad_input(
-                format!("--band-completion {other}"),
-                "hydrostatic or last_gradient",
-            ));
-        }
-    };
+    {
+        use ryushi::case::validate::band_completion_name;
+        use ryushi::fluid::BandCompletion;
+        let choices = [BandCompletion::Hydrostatic, BandCompletion::LastGradient];
+        cfg.band_completion = choices
+            .into_iter()
+            .find(|&b| band_completion_name(b) == args.band_completion)
+            .ok_or_else(|| {
+                bad_input(
+                    format!("--band-completion {}", args.band_completion),
+                    "hydrostatic or last_gradient",
+                )
+            })?;
+    }
     if !args.no_plot {
         create_out_dir(&args.out)?;
     }

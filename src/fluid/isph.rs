@@ -1687,25 +1687,19 @@ impl<const D: usize> Isph<D> {
         sim.last_acceleration = state.last_acceleration;
         sim.reference_density = state.reference_density;
         sim.wall_normal = state.wall_normal;
-        if state.wall_distance.len() != n {
-            return Err(Error::invalid(
-                format!(
-                    "solver state with {} wall distances for {n} particles",
-                    state.wall_distance.len()
-                ),
-                "one wall distance per particle",
-            ));
-        }
+        let one_per_particle = |len: usize, what: &str| {
+            if len == n {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    format!("solver state with {len} {what}s for {n} particles"),
+                    format!("one {what} per particle"),
+                ))
+            }
+        };
+        one_per_particle(state.wall_distance.len(), "wall distance")?;
         sim.wall_distance = state.wall_distance;
-        if state.pressure_gradient.len() != n {
-            return Err(Error::invalid(
-                format!(
-                    "solver state with {} pressure gradients for {n} particles",
-                    state.pressure_gradient.len()
-                ),
-                "one pressure gradient per particle",
-            ));
-        }
+        one_per_particle(state.pressure_gradient.len(), "pressure gradient")?;
         sim.last_pressure_gradient = state.pressure_gradient;
         if let Some((step, positions)) = state.preconditioner {
             if positions.len() != n || step > sim.steps {
