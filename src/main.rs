@@ -519,10 +519,24 @@ fn run_case(args: RunArgs) -> Result<(), Failure> {
         s.particles,
         s.frames,
         s.wall_s,
-        s.particles as f64 * s.steps as f64 / s.wall_s.max(1e-9),
+        s.particles as f64 * s.steps_taken as f64 / s.wall_s.max(1e-9),
         s.mean_ppe_iterations,
         s.out.display()
     );
+    let ph = &s.phases;
+    if ph.total() > 0.0 {
+        let share = |t: f64| 100.0 * t / s.wall_s.max(1e-9);
+        println!(
+            "fluid steps by phase: neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, \
+             PPE solve {:.1} %, rest {:.1} %; outside the fluid step (output, checkpoints, bodies) {:.1} %",
+            share(ph.neighbours),
+            share(ph.operators),
+            share(ph.assembly),
+            share(ph.solve),
+            share(ph.rest),
+            (100.0 - share(ph.total())).max(0.0)
+        );
+    }
     Ok(())
 }
 

@@ -358,3 +358,48 @@ fn a_periodic_couette_start_up_matches_the_analytic_series_and_restarts_bit_for_
     let fb = std::fs::read(last_frame(&out, "couette")).expect("frame");
     assert!(fa == fb, "the restarted periodic run differs");
 }
+
+/// Ritter's (1892) dam-break front speed 2 √(g H), the fastest a column of height H released
+/// on a dry bed gets (the front of the shallow-water solution).
+fn ritter_front_speed(g: f64, height: f64) -> f64 {
+    2.0 * (g * height).sqrt()
+}
+
+#[test]
+fn the_dualsphysics_dam_break_example_throws_no_particle_out_of_its_column() {
+    // The example (a 1 m × 2 m column at Δx = 0.01 m), cut to its first 0.1 s: without its
+    // fluid collisions a particle of the column's top row was shot upwards at 12–13 m/s at
+    // t ≈ 0.075 s and left the tank at t = 0.16 s.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string("examples/dam_break_dualsphysics.toml").expect("example");
+    assert!(
+        text.contains("\nend_time = 0.75 "),
+        "the example's end time moved"
+    );
+    let case = dir.path().join("dam_break_dualsphysics.toml");
+    std::fs::write(
+        &case,
+        text.replace("\nend_time = 0.75 ", "\nend_time = 0.1 "),
+    )
+    .expect("write");
+    let out = dir.path().join("out");
+    run_ok(&["run", s(&case), "--out", s(&out), "--quiet"]);
+    let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (time, speed) = (col("time"), col("max_speed"));
+    let bound = ritter_front_speed(9.81, 2.0);
+    let mut last = 0.0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("a number")).collect();
+        assert!(
+            v[speed] < bound,
+            "a fluid particle at {} m/s at t = {} s (Ritter's front: {bound:.2} m/s)",
+            v[speed],
+            v[time]
+        );
+        last = v[time];
+    }
+    assert!(last >= 0.1 * (1.0 - 1e-12), "the run stopped at t = {last}");
+}

@@ -7,7 +7,7 @@ use super::free_surface::resolve_free_surface;
 use super::probes::{probe_columns, sample_probes};
 use super::progress::{Progress, ProgressMode};
 use crate::case::{Case, Scene, build_scene, case_error};
-use crate::fluid::{Isph, IsphOptions, IsphState, StepReport};
+use crate::fluid::{Isph, IsphOptions, IsphState, PhaseTimes, StepReport};
 use crate::io::bodies::BodiesWriter;
 use crate::io::checkpoint::{Checkpoint, read_checkpoint, write_checkpoint};
 use crate::io::series::SeriesWriter;
@@ -47,6 +47,10 @@ pub struct RunSummary {
     pub wall_s: f64,
     /// Mean PPE iterations per step (this invocation).
     pub mean_ppe_iterations: f64,
+    /// Steps taken by this invocation (without those before a restart).
+    pub steps_taken: usize,
+    /// Wall-clock seconds of this invocation's fluid steps by phase (the solver's timers).
+    pub phases: PhaseTimes,
 }
 
 /// The output files of a run.
@@ -619,6 +623,7 @@ pub fn run_scene<const D: usize>(
     let start_steps = sim.fluid().steps;
     let mut last_checkpoint = Instant::now();
     let mut iterations = 0usize;
+    let mut phases = PhaseTimes::default();
     // A relative tolerance, so that a time reached up to rounding (0.1 + 0.1 + 0.1) counts.
     while sim.fluid().time < case.end_time * (1.0 - 1e-12) {
         let good = sim.fluid().state();
@@ -632,6 +637,7 @@ pub fn run_scene<const D: usize>(
                 Some(m) => Some((r.step, r.time, m)),
                 None => {
                     iterations += r.ppe_iterations;
+                    phases.add(&r.phases);
                     series.row(&series_row(case, sim.fluid(), &r, stage))?;
                     if let (Some(w), Some(b), Some(j)) = (&mut body_csv, sim.bodies(), &impulses) {
                         w.rows(r.time, r.step, &b.bodies, &b.forces, j)?;
@@ -734,6 +740,8 @@ pub fn run_scene<const D: usize>(
         particles: n,
         wall_s: start.elapsed().as_secs_f64(),
         mean_ppe_iterations: iterations as f64 / taken.max(1) as f64,
+        steps_taken: taken,
+        phases,
     })
 }
 

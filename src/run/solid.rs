@@ -397,5 +397,7 @@ pub fn run_solid_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<R
         particles: bodies.iter().map(Solid::len).sum(),
         wall_s: stage.wall_s,
         mean_ppe_iterations: 0.0,
+        steps_taken: stage.steps,
+        phases: Default::default(),
     })
 }
