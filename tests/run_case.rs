@@ -24,6 +24,16 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("a UTF-8 temp path")
 }
 
+/// Writes the case file `src` into `dir` as `name`, with its text `from` (which must occur)
+/// replaced by `to`: a case cut to another end time. Returns the new file's path.
+fn edited_case(src: &str, dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(src).expect("the case file");
+    assert!(text.contains(from), "{src} no longer holds {from:?}");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replace(from, to)).expect("write the edited case");
+    path
+}
+
 /// The last frame listed in a run folder's `.pvd`.
 fn last_frame(dir: &Path, name: &str) -> PathBuf {
     let frames = read_pvd(&dir.join(format!("{name}.pvd"))).expect("the .pvd reads");
@@ -109,14 +119,13 @@ fn a_restart_from_the_midpoint_gives_bitwise_the_same_state_as_an_uninterrupted_
     // The same case stopped halfway (same name, half the end time), then restarted with the
     // full case from its checkpoint.
     let half = tempfile::tempdir().expect("temp dir");
-    let text = std::fs::read_to_string(TINY).expect("case text");
-    assert!(text.contains("end_time = 0.3\n"));
-    let half_case = half.path().join("tiny_half.toml");
-    std::fs::write(
-        &half_case,
-        text.replace("end_time = 0.3\n", "end_time = 0.15\n"),
-    )
-    .expect("write");
+    let half_case = edited_case(
+        TINY,
+        half.path(),
+        "tiny_half.toml",
+        "end_time = 0.3\n",
+        "end_time = 0.15\n",
+    );
     let out = half.path().join("out");
     run_ok(&["run", s(&half_case), "--out", s(&out), "--quiet"]);
     let mid = read_checkpoint::<2>(&out.join("checkpoint.bin")).expect("midpoint checkpoint");
@@ -333,13 +342,13 @@ fn a_periodic_couette_start_up_matches_the_analytic_series_and_restarts_bit_for_
     assert!((0..p.len()).all(|i| (0.0..0.5).contains(&p.position[i][0])));
     // Half the run, then a restart to the end: the same final frame, byte for byte.
     let half = tempfile::tempdir().expect("temp dir");
-    let text = std::fs::read_to_string(case).expect("case");
-    let half_case = half.path().join("couette_half.toml");
-    std::fs::write(
-        &half_case,
-        text.replace("end_time = 5.0 ", "end_time = 2.5 "),
-    )
-    .expect("write");
+    let half_case = edited_case(
+        case,
+        half.path(),
+        "couette_half.toml",
+        "end_time = 5.0 ",
+        "end_time = 2.5 ",
+    );
     let out = half.path().join("out");
     run_ok(&["run", s(&half_case), "--out", s(&out), "--quiet"]);
     let ckpt = out.join("checkpoint.bin");
@@ -371,17 +380,13 @@ fn the_dualsphysics_dam_break_example_throws_no_particle_out_of_its_column() {
     // fluid collisions a particle of the column's top row was shot upwards at 12–13 m/s at
     // t ≈ 0.075 s and left the tank at t = 0.16 s.
     let dir = tempfile::tempdir().expect("temp dir");
-    let text = std::fs::read_to_string("examples/dam_break_dualsphysics.toml").expect("example");
-    assert!(
-        text.contains("\nend_time = 0.75 "),
-        "the example's end time moved"
+    let case = edited_case(
+        "examples/dam_break_dualsphysics.toml",
+        dir.path(),
+        "dam_break_dualsphysics.toml",
+        "\nend_time = 0.75 ",
+        "\nend_time = 0.1 ",
     );
-    let case = dir.path().join("dam_break_dualsphysics.toml");
-    std::fs::write(
-        &case,
-        text.replace("\nend_time = 0.75 ", "\nend_time = 0.1 "),
-    )
-    .expect("write");
     let out = dir.path().join("out");
     run_ok(&["run", s(&case), "--out", s(&out), "--quiet"]);
     let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
