@@ -6,6 +6,8 @@ use super::driver::Simulation;
 use super::free_surface::{free_surface_particle, resolve_free_surface};
 use crate::Result;
 use crate::case::{Case, RegionCount, Scene, build_scene, case_error};
+use crate::scene::ParticleKind;
+use nalgebra::SVector;
 
 /// What `check` found.
 #[derive(Debug, Clone)]
@@ -28,6 +30,10 @@ pub struct CheckReport {
     pub dt: f64,
     /// end_time / Δt (a lower bound when the flow speeds up).
     pub steps: f64,
+    /// With gravity and a free surface: the estimate once the fluid moves at its free-fall
+    /// speed over its own height, √(2|g|H) (the scale of a collapsing column's or a falling
+    /// jet's velocity; Ritter's dam-break front runs at 2√(|g|H)).
+    pub free_fall: Option<FreeFallEstimate>,
     /// Estimated peak memory of a run (bytes).
     pub memory_bytes: f64,
     /// Why `run` would refuse the case, if it would.
@@ -47,6 +53,53 @@ pub struct CheckReport {
     /// With inflow and outflow regions: the open channel (axis, planes, buffer layers, inflow
     /// profile) and its particle counts once opened (empty otherwise).
     pub open: Vec<String>,
+}
+
+/// The time step of a free-surface flow under gravity once its fluid moves at the free-fall
+/// speed of its height: U = √(2|g|H), H the fluid's extent along g (particle centres plus one
+/// spacing), Δt = min(first Δt, CFL h/U).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeFallEstimate {
+    /// H (m).
+    pub height: f64,
+    /// √(2|g|H) (m/s).
+    pub speed: f64,
+    /// Δt at that speed (s).
+    pub dt: f64,
+    /// end_time / Δt.
+    pub steps: f64,
+}
+
+/// [`FreeFallEstimate`] of the fluid particles at `positions` (`None` without gravity or fluid).
+pub fn free_fall_estimate<const D: usize>(
+    positions: impl Iterator<Item = SVector<f64, D>>,
+    gravity: &SVector<f64, D>,
+    spacing: f64,
+    cfl_h: f64,
+    first_dt: f64,
+    end_time: f64,
+) -> Option<FreeFallEstimate> {
+    let g = gravity.norm();
+    if g == 0.0 {
+        return None;
+    }
+    let down = gravity / g;
+    let (lo, hi) = positions.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        let z = x.dot(&down);
+        (lo.min(z), hi.max(z))
+    });
+    if lo > hi {
+        return None;
+    }
+    let height = hi - lo + spacing;
+    let speed = (2.0 * g * height).sqrt();
+    let dt = first_dt.min(cfl_h / speed);
+    Some(FreeFallEstimate {
+        height,
+        speed,
+        dt,
+        steps: (end_time / dt).ceil(),
+    })
 }
 
 /// Bytes per particle: fields, solver state and per-step temporaries (≈ 24 D + 20 doubles).
@@ -81,6 +134,19 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         ));
     }
     let run_refusals = Vec::new();
+    let free_fall = resolve_free_surface(case, sim).and_then(|_| {
+        let p = &sim.particles;
+        free_fall_estimate(
+            (0..n)
+                .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+                .map(|i| p.position[i]),
+            &sim.options().gravity,
+            case.spacing,
+            sim.options().cfl * kernel.h(),
+            dt,
+            case.end_time,
+        )
+    });
     let free_surface = resolve_free_surface(case, sim).map(|fs| {
         let found = free_surface_particle(sim, case.solver.free_surface_threshold)
             .map(|(i, fill)| {
@@ -118,6 +184,7 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         mean_neighbours,
         dt,
         steps: (case.end_time / dt).ceil(),
+        free_fall,
         memory_bytes: n as f64 * (bytes_per_particle(D) + mean_neighbours * bytes_per_pair(D)),
         run_refusals,
         free_surface,
@@ -268,6 +335,14 @@ impl std::fmt::Display for CheckReport {
             "estimated Δt = {:.3e} s (first step), ≈ {} steps to the end time",
             self.dt, self.steps
         )?;
+        if let Some(e) = &self.free_fall {
+            writeln!(
+                f,
+                "  once the fluid moves at the free-fall speed of its height, √(2|g|H) = {:.2} m/s \
+                 (H = {:.3} m): Δt ≈ {:.3e} s, ≈ {} steps",
+                e.speed, e.height, e.dt, e.steps
+            )?;
+        }
         writeln!(f, "estimated memory ≈ {:.1} MB", self.memory_bytes / 1e6)?;
         for line in &self.rheology {
             writeln!(f, "{line}")?;

@@ -49,6 +49,7 @@ pub fn check_case(path: &Path) -> Result<CheckReport> {
             mean_neighbours: 0.0,
             dt: 0.0,
             steps: 0.0,
+            free_fall: None,
             memory_bytes: 0.0,
             run_refusals: Vec::new(),
             free_surface: None,
