@@ -525,16 +525,10 @@ fn run_case(args: RunArgs) -> Result<(), Failure> {
     );
     let ph = &s.phases;
     if ph.total() > 0.0 {
-        let share = |t: f64| 100.0 * t / s.wall_s.max(1e-9);
         println!(
-            "fluid steps by phase: neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, \
-             PPE solve {:.1} %, rest {:.1} %; outside the fluid step (output, checkpoints, bodies) {:.1} %",
-            share(ph.neighbours),
-            share(ph.operators),
-            share(ph.assembly),
-            share(ph.solve),
-            share(ph.rest),
-            (100.0 - share(ph.total())).max(0.0)
+            "fluid steps by phase: {}; outside the fluid step (output, checkpoints, bodies) {:.1} %",
+            phase_shares(ph, s.wall_s),
+            (100.0 - 100.0 * ph.total() / s.wall_s.max(1e-9)).max(0.0)
         );
     }
     Ok(())
@@ -1640,15 +1634,7 @@ fn validate_cavity(args: CavityArgs) -> Result<(), Failure> {
             r.mean_ppe_iterations
         );
     }
-    let ph = &r.phases;
-    eprintln!(
-        "phases: neighbours {:.1} %, operators {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} %",
-        100.0 * ph.neighbours / r.wall_s,
-        100.0 * ph.operators / r.wall_s,
-        100.0 * ph.assembly / r.wall_s,
-        100.0 * ph.solve / r.wall_s,
-        100.0 * ph.rest / r.wall_s
-    );
+    eprintln!("phases: {}", phase_shares(&r.phases, r.wall_s));
     if !args.no_plot {
         create_out_dir(&args.out)?;
         for f in plot_cavity(&sim, &r, &args.out).context("drawing the cavity plots")? {
@@ -1746,16 +1732,26 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
             println!("centreline RMS error against Ghia et al. (1982): u {u:.4}, v {v:.4}");
         }
         println!(
-            "neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} % (phases sum to {:.1} % of the wall time)",
-            share(phases.neighbours),
-            share(phases.operators),
-            share(phases.assembly),
-            share(phases.solve),
-            share(phases.rest),
+            "{} (phases sum to {:.1} % of the wall time)",
+            phase_shares(&phases, wall),
             100.0 * phases.total() / wall
         );
     }
     Ok(())
+}
+
+/// The share of `wall` seconds spent in each phase of the solver's steps, as printed by
+/// `run`, `bench` and `validate cavity`.
+fn phase_shares(ph: &ryushi::fluid::PhaseTimes, wall: f64) -> String {
+    let share = |t: f64| 100.0 * t / wall.max(1e-9);
+    format!(
+        "neighbours {:.1} %, operator weights {:.1} %, PPE assembly {:.1} %, PPE solve {:.1} %, rest {:.1} %",
+        share(ph.neighbours),
+        share(ph.operators),
+        share(ph.assembly),
+        share(ph.solve),
+        share(ph.rest)
+    )
 }
 
 /// `--wall-velocity`: `pairwise` (Morris et al. 1997) is true, `adami` false.

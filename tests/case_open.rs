@@ -6,7 +6,7 @@
 //! checked against the keys they must name.
 
 mod common;
-use common::ryushi;
+use common::{ryushi, series_column};
 use ryushi::boundary::Inflow;
 use ryushi::case::{RegionKind, build_scene, load_case_text};
 use std::path::Path;
@@ -61,19 +61,6 @@ fn write_case(dir: &Path, text: &str) -> String {
     path.to_str().expect("UTF-8").to_string()
 }
 
-/// The column `name` of a `series.csv` as numbers.
-fn column(series: &str, name: &str) -> Vec<f64> {
-    let mut lines = series.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    let k = header
-        .iter()
-        .position(|h| *h == name)
-        .unwrap_or_else(|| panic!("no column `{name}` in {header:?}"));
-    lines
-        .map(|l| l.split(',').nth(k).expect("value").parse().expect("number"))
-        .collect()
-}
-
 #[test]
 fn the_case_becomes_an_open_channel_along_x_with_a_parabolic_inflow_over_the_inflow_box() {
     let case = load_case_text(CHANNEL, Path::new("open_poiseuille.toml")).expect("valid");
@@ -114,13 +101,16 @@ fn a_parabolic_inflow_channel_runs_with_particles_created_and_deleted_and_a_boun
     let (code, stdout, err) = ryushi(&["run", &case, "--out", out.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 0, "{stdout}\n{err}");
     let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
-    let steps = column(&series, "step");
+    let steps = series_column(&series, "step");
     let (fluid, inlet, outlet) = (
-        column(&series, "fluid_particles"),
-        column(&series, "inlet_particles"),
-        column(&series, "outlet_particles"),
+        series_column(&series, "fluid_particles"),
+        series_column(&series, "inlet_particles"),
+        series_column(&series, "outlet_particles"),
     );
-    let (created, deleted) = (column(&series, "created"), column(&series, "deleted"));
+    let (created, deleted) = (
+        series_column(&series, "created"),
+        series_column(&series, "deleted"),
+    );
     let last = steps.len() - 1;
     assert!(steps[last] >= 250.0, "only {} steps", steps[last]);
     // Two flow-through times at the mean speed 2/3 m/s through 10 rows: ≈ 8.4 × 2/3 / 0.1 ×
@@ -140,7 +130,7 @@ fn a_parabolic_inflow_channel_runs_with_particles_created_and_deleted_and_a_boun
         assert_eq!(inlet[k], 30.0, "step {k}: inlet buffer");
     }
     // The flow through the channel is the Poiseuille flow: the centreline speed is the peak.
-    let u = column(&series, "centre_u");
+    let u = series_column(&series, "centre_u");
     assert!(
         (u[last] - 1.0).abs() < 0.1,
         "centreline speed {} (peak 1 m/s)",

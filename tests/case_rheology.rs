@@ -12,7 +12,7 @@ use ryushi::scene::ParticleKind;
 use std::path::Path;
 
 mod common;
-use common::ryushi;
+use common::{ryushi, series_column};
 
 const HEAD: &str = "[simulation]\ndimension = 2\nspacing = 0.1\nend_time = 1.0\n";
 
@@ -207,18 +207,10 @@ fn a_short_bingham_channel_run_writes_the_apparent_viscosity() {
     }
     // series.csv: the largest apparent viscosity (Pa·s) and the implicit solve's iterations.
     let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
-    let header: Vec<&str> = series.lines().next().expect("header").split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n).expect(n);
-    let last: Vec<f64> = series
-        .lines()
-        .last()
-        .expect("a row")
-        .split(',')
-        .map(|v| v.parse().expect("a number"))
-        .collect();
-    let mu_max = last[col("max_viscosity")];
+    let last = |n: &str| *series_column(&series, n).last().expect("a row");
+    let mu_max = last("max_viscosity");
     assert!(mu_max > plastic && mu_max <= cap, "max_viscosity {mu_max}");
-    assert!(last[col("viscous_iterations")] >= 1.0);
+    assert!(last("viscous_iterations") >= 1.0);
 }
 
 /// `solver.predictor_pressure` defaults to true with a pressure-dependent law (the resting

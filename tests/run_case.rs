@@ -12,7 +12,7 @@ use std::process::Command;
 const TINY: &str = "tests/cases/tiny_cavity.toml";
 
 mod common;
-use common::ryushi;
+use common::{ryushi, series_column};
 
 fn run_ok(args: &[&str]) -> String {
     let (code, out, err) = ryushi(args);
@@ -390,21 +390,17 @@ fn the_dualsphysics_dam_break_example_throws_no_particle_out_of_its_column() {
     let out = dir.path().join("out");
     run_ok(&["run", s(&case), "--out", s(&out), "--quiet"]);
     let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
-    let mut lines = series.lines();
-    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
-    let (time, speed) = (col("time"), col("max_speed"));
+    let (time, speed) = (
+        series_column(&series, "time"),
+        series_column(&series, "max_speed"),
+    );
     let bound = ritter_front_speed(9.81, 2.0);
-    let mut last = 0.0;
-    for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("a number")).collect();
+    for (t, u) in time.iter().zip(&speed) {
         assert!(
-            v[speed] < bound,
-            "a fluid particle at {} m/s at t = {} s (Ritter's front: {bound:.2} m/s)",
-            v[speed],
-            v[time]
+            *u < bound,
+            "a fluid particle at {u} m/s at t = {t} s (Ritter's front: {bound:.2} m/s)"
         );
-        last = v[time];
     }
+    let last = time.last().copied().unwrap_or(0.0);
     assert!(last >= 0.1 * (1.0 - 1e-12), "the run stopped at t = {last}");
 }

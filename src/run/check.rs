@@ -134,7 +134,8 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
         ));
     }
     let run_refusals = Vec::new();
-    let free_fall = resolve_free_surface(case, sim).and_then(|_| {
+    let surface = resolve_free_surface(case, sim);
+    let free_fall = surface.as_ref().and_then(|_| {
         let p = &sim.particles;
         free_fall_estimate(
             (0..n)
@@ -147,7 +148,7 @@ pub fn check_dim<const D: usize>(case: &Case) -> Result<CheckReport> {
             case.end_time,
         )
     });
-    let free_surface = resolve_free_surface(case, sim).map(|fs| {
+    let free_surface = surface.map(|fs| {
         let found = free_surface_particle(sim, case.solver.free_surface_threshold)
             .map(|(i, fill)| {
                 format!(
