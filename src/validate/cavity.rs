@@ -53,7 +53,7 @@ pub struct CavityConfig {
 
 impl CavityConfig {
     /// The default settings for a Reynolds number and resolution: Wendland C2, h = 1.5Δx,
-    /// 2nd-order Laplacian and corrected gradient, α = 0.01, CFL 0.5, viscous number 0.25, PPE
+    /// 2nd-order Laplacian and corrected gradient, α = 0.01, CFL 0.3, viscous number 0.25, PPE
     /// tolerance 10⁻⁶, shifting on, and a time limit for the flow to settle (15 at Re ≤ 100,
     /// 40 above).
     pub fn new(re: u32, nx: usize) -> Self {
