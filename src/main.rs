@@ -1069,37 +1069,39 @@ fn validate_rheology(args: RheologyArgs) -> Result<(), Failure> {
         }
         if !collapses.is_empty() {
             println!(
-                "{:<28} {:>7} {:>9} {:>10} {:>7} {:>8} {:>8} {:>16} {:>8} {:>8}",
+                "{:<28} {:>7} {:>9} {:>10} {:>7} {:>8} {:>7} {:>8} {:>20} {:>8} {:>8}",
                 "granular collapse",
                 "across",
                 "run-out",
                 "Lajeunesse",
                 "error",
                 "Lube",
+                "error",
                 "H∞/L₀",
-                "heap (detached)",
+                "furthest (detached)",
                 "stopped",
                 "wall s"
             );
         }
         for r in &collapses {
             println!(
-                "{:<28} {:>7} {:>9.3} {:>10.3} {:>6.1}% {:>8.3} {:>8.3} {:>16} {:>8} {:>8.1}",
+                "{:<28} {:>7} {:>9.3} {:>10.3} {:>6.1}% {:>8.3} {:>6.1}% {:>8.3} {:>20} {:>8} {:>8.1}",
                 format!("a = {}", r.aspect),
                 r.across,
                 r.runout,
                 r.expected,
                 100.0 * (r.runout / r.expected - 1.0),
                 r.expected_lube,
+                100.0 * (r.runout / r.expected_lube - 1.0),
                 r.height,
-                format!("{:.2} ({})", r.heap_runout, r.detached),
+                format!("{:.2} ({})", r.furthest_runout, r.detached),
                 r.stopped,
                 r.wall_s
             );
         }
         if !collapses.is_empty() {
             println!(
-                "criterion: run-out within {:.0} % of Lajeunesse et al. (2005) (issue 9)",
+                "criterion: the deposit's run-out (its largest connected set of particles) within {:.0} % of Lajeunesse et al. (2005) (issue 9)",
                 100.0 * COLLAPSE_TOLERANCE
             );
         }

@@ -93,12 +93,21 @@ pub struct CollapseConfig {
     pub max_time: f64,
     /// Fluid–fluid particle collisions ([`crate::fluid::FluidCollision`]); off by default.
     pub fluid_collision: Option<crate::fluid::FluidCollision>,
-    /// The wall contact distance ([`crate::fluid::IsphOptions::wall_contact`]).
+    /// The wall contact distance ([`crate::fluid::IsphOptions::wall_contact`]): 0.75 spacings
+    /// (without it the one-particle sheets at the front slid on 1.1 Δx above the floor, held
+    /// across the gap by the pairwise wall pressure).
     pub wall_contact: Option<f64>,
+    /// Marrone et al.'s (2010) scan on top of the kernel-sum surface detection
+    /// ([`crate::fluid::FreeSurface::scan`]); on (without it the particles crowded at the
+    /// flow's front reached a full kernel sum, lost their p = 0 rows and, at the pressure of a
+    /// water-tight interior, the friction μ p held the front as a vertical face a third of
+    /// the column high at a = 0.5).
+    pub surface_scan: bool,
 }
 
 /// The collapse of a column of aspect ratio `aspect` at `across` particles across its width
-/// (L₀ = 5 cm), with the μ(I) law of Jop et al. (2006) and a viscosity cap of 10⁴ Pa·s.
+/// (L₀ = 5 cm), with the μ(I) law of Jop et al. (2006) and a viscosity cap of 10⁴ Pa·s; the
+/// surface scan and the wall contact distance on, no fluid collisions.
 pub fn collapse_case(aspect: f64, across: usize) -> CollapseConfig {
     let grain_density = 2450.0;
     CollapseConfig {
@@ -120,7 +129,8 @@ pub fn collapse_case(aspect: f64, across: usize) -> CollapseConfig {
         rest_speed: 0.01,
         max_time: 12.0,
         fluid_collision: None,
-        wall_contact: None,
+        wall_contact: Some(0.75),
+        surface_scan: true,
     }
 }
 
@@ -129,12 +139,13 @@ pub fn collapse_case(aspect: f64, across: usize) -> CollapseConfig {
 pub struct CollapseResult {
     /// Aspect ratio a.
     pub aspect: f64,
-    /// The measured normalised run-out (L∞ − L₀)/L₀: to the furthest fluid particle inside the
-    /// tank.
+    /// The measured normalised run-out (L∞ − L₀)/L₀ of the deposit: to the front of the
+    /// largest connected set of particles (see `deposit`), as the experiments measure the front of
+    /// the deposit and not the grains scattered ahead of it.
     pub runout: f64,
-    /// The run-out of the heap only (the particles connected to the wall's corner, see `heap`):
-    /// without the sheet of particles that has slid away from it.
-    pub heap_runout: f64,
+    /// The normalised run-out to the furthest fluid particle inside the tank, detached ones
+    /// included.
+    pub furthest_runout: f64,
     /// The reference law's run-out (Lajeunesse et al. 2005).
     pub expected: f64,
     /// Lube et al.'s (2005) run-out.
@@ -143,7 +154,7 @@ pub struct CollapseResult {
     pub final_speed: f64,
     /// The final deposit height at the wall over L₀.
     pub height: f64,
-    /// Fluid particles not connected to the heap at the end (slid away or thrown off).
+    /// Fluid particles not connected to the deposit at the end (slid away or thrown off).
     pub detached: usize,
     /// Fluid particles outside the tank at the end (thrown over its wall), left out of the
     /// run-out.
@@ -211,6 +222,9 @@ pub fn build_collapse(cfg: &CollapseConfig) -> Result<Isph<2>> {
     let mut options = super::viscoplastic_flow_options(cfg.density, GRAVITY, dx, speed, cfg.model);
     options.fluid_collision = cfg.fluid_collision;
     options.wall_contact = cfg.wall_contact;
+    if let Some(fs) = options.free_surface.as_mut() {
+        fs.scan = cfg.surface_scan;
+    }
     let mut sim = Isph::new(p, kernel, options)?;
     sim.set_wall_normals(normals)?;
     // No-slip by the pairwise extrapolation through the wall, and the floor's friction from the
@@ -219,35 +233,43 @@ pub fn build_collapse(cfg: &CollapseConfig) -> Result<Isph<2>> {
     Ok(sim)
 }
 
-/// The particles of the heap: the fluid particles connected to the one in the wall's bottom
-/// corner through chains of fluid pairs closer than 1.5 Δx. A grain or a sheet of particles
-/// that has slid away along the floor, separated by a gap, is not part of the deposit.
-fn heap(sim: &Isph<2>, dx: f64) -> Vec<bool> {
+/// The particles of the deposit: the largest set of fluid particles connected through chains
+/// of fluid pairs closer than 1.5 Δx. A grain or a sheet of particles that has slid away along
+/// the floor, separated by a gap, is not part of it.
+fn deposit(sim: &Isph<2>, dx: f64) -> Vec<bool> {
     let p = &sim.particles;
     let g = sim.graph();
     let n = p.len();
-    let mut inside = vec![false; n];
-    let Some(seed) = (0..n)
-        .filter(|&i| p.kind[i] == ParticleKind::Fluid)
-        .min_by(|&a, &b| {
-            let key = |i: usize| p.position[i][0] + p.position[i][1];
-            key(a).total_cmp(&key(b))
-        })
-    else {
-        return inside;
-    };
-    let mut stack = vec![seed];
-    inside[seed] = true;
-    while let Some(i) = stack.pop() {
-        for (&j, d) in g.neighbours_of(i).iter().zip(g.displacements_of(i)) {
-            let j = j as usize;
-            if !inside[j] && p.kind[j] == ParticleKind::Fluid && d.norm() < 1.5 * dx {
-                inside[j] = true;
-                stack.push(j);
+    // Each fluid particle's cluster label (usize::MAX: not fluid), by depth-first search.
+    let mut label = vec![usize::MAX; n];
+    let mut sizes = Vec::new();
+    for seed in 0..n {
+        if p.kind[seed] != ParticleKind::Fluid || label[seed] != usize::MAX {
+            continue;
+        }
+        let id = sizes.len();
+        let mut size = 0;
+        let mut stack = vec![seed];
+        label[seed] = id;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            for (&j, d) in g.neighbours_of(i).iter().zip(g.displacements_of(i)) {
+                let j = j as usize;
+                if label[j] == usize::MAX && p.kind[j] == ParticleKind::Fluid && d.norm() < 1.5 * dx
+                {
+                    label[j] = id;
+                    stack.push(j);
+                }
             }
         }
+        sizes.push(size);
     }
-    inside
+    // The largest cluster (the first of equal ones).
+    let largest = (0..sizes.len()).fold(None, |best: Option<usize>, k| match best {
+        Some(b) if sizes[b] >= sizes[k] => Some(b),
+        _ => Some(k),
+    });
+    label.iter().map(|&l| Some(l) == largest).collect()
 }
 
 /// The front: the largest x of a particle of the heap, plus half a spacing.
@@ -294,11 +316,11 @@ pub fn run_collapse(
             break;
         }
     }
-    let heap = heap(&sim, dx);
+    let heap = deposit(&sim, dx);
     let outside = (0..sim.particles.len())
         .filter(|&i| sim.particles.kind[i] == ParticleKind::Fluid && !heap[i])
         .count();
-    let heap_runout = (front(&sim, &heap, dx) - l0) / l0;
+    let runout = (front(&sim, &heap, dx) - l0) / l0;
     let length = tank_length(cfg);
     let p = &sim.particles;
     let in_tank: Vec<bool> = (0..p.len())
@@ -307,11 +329,11 @@ pub fn run_collapse(
     let escaped = (0..p.len())
         .filter(|&i| p.kind[i] == ParticleKind::Fluid && !in_tank[i])
         .count();
-    let runout = (front(&sim, &in_tank, dx) - l0) / l0;
+    let furthest_runout = (front(&sim, &in_tank, dx) - l0) / l0;
     let result = CollapseResult {
         aspect: cfg.aspect,
         runout,
-        heap_runout,
+        furthest_runout,
         expected: LAJEUNESSE_2005.runout(cfg.aspect),
         expected_lube: LUBE_2005.runout(cfg.aspect),
         final_speed: last_speed / (GRAVITY * h0).sqrt(),

@@ -178,7 +178,10 @@ pub fn write_deposit(
     use crate::io::plot::{ParticleField, draw_particle_field};
     use crate::scene::ParticleKind;
     let p = &sim.particles;
-    let front = 1.0 + result.runout.max(LAJEUNESSE_2005.runout(result.aspect));
+    let front = 1.0
+        + result
+            .furthest_runout
+            .max(LAJEUNESSE_2005.runout(result.aspect));
     let l0 = 0.05;
     let (mut pts, mut val) = (Vec::new(), Vec::new());
     let vmax = (9.81 * result.aspect * l0).sqrt() * 0.05;
@@ -199,10 +202,11 @@ pub fn write_deposit(
         &path,
         &ParticleField {
             title: &format!(
-                "granular collapse a = {}: t = {:.3} s, run-out {:.2} (Lajeunesse {:.2}, Lube {:.2}); speed 0–{:.3} m/s",
+                "a = {}, t = {:.3} s: deposit {:.2}, furthest {:.2} (Lajeunesse {:.2}, Lube {:.2}); 0–{:.3} m/s",
                 result.aspect,
                 result.sim_time,
                 result.runout,
+                result.furthest_runout,
                 result.expected,
                 result.expected_lube,
                 vmax
@@ -246,10 +250,20 @@ pub fn write_runout_plot(results: &[CollapseResult], out: &Path) -> Result<PathB
                 law(LAJEUNESSE_2005, (31, 119, 180)),
                 law(LUBE_2005, (44, 160, 44)),
                 Series {
-                    label: "ISPH, μ(I)".into(),
+                    label: "ISPH, μ(I): the deposit".into(),
                     points: results.iter().map(|r| (r.aspect, r.runout)).collect(),
                     color: (214, 39, 40),
                     marker: Marker::Square,
+                    dashed: false,
+                },
+                Series {
+                    label: "ISPH, μ(I): the furthest particle".into(),
+                    points: results
+                        .iter()
+                        .map(|r| (r.aspect, r.furthest_runout))
+                        .collect(),
+                    color: (148, 103, 189),
+                    marker: Marker::Circle,
                     dashed: false,
                 },
             ],
