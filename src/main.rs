@@ -1514,13 +1514,14 @@ front vs Koshizuka & Oka's MPS simulation (T ≤ 3): RMS {:.3} a",
             r.mean_ppe_iterations
         );
         println!(
-            "far-wall probe (y = {} a): peak {:.0} Pa at t = {:.3} s ({:.1} × the at-rest hydrostatic {:.0} Pa); largest after t = 1 s: {:.2} × hydrostatic",
+            "far-wall probe (y = {} a): peak {:.0} Pa at t = {:.3} s ({:.1} × the at-rest hydrostatic {:.0} Pa); largest after t = 1 s: {:.2} × the at-rest hydrostatic, {:.2} × that of the water standing at the wall then",
             ryushi::validate::dambreak::PROBE_HEIGHT,
             r.probe_peak,
             r.probe_peak_time,
             r.probe_peak / r.probe_hydrostatic,
             r.probe_hydrostatic,
-            r.probe_late_peak_ratio
+            r.probe_late_peak_ratio,
+            r.probe_late_peak_ratio_local
         );
         println!(
             "fluid particles outside the tank at the end: {}",

@@ -261,6 +261,11 @@ pub struct DamBreakResult {
     pub probe_hydrostatic: f64,
     /// Largest probe pressure after t = 1 s over [`DamBreakResult::probe_hydrostatic`].
     pub probe_late_peak_ratio: f64,
+    /// Largest probe pressure after t = 1 s over the hydrostatic pressure of the water standing
+    /// at the far wall at that moment, ρ₀ g (η − y_probe) ([`wall_water_depth`]), or the at-rest
+    /// value where that is smaller: how far the late pressure exceeds the weight of the water
+    /// above the probe.
+    pub probe_late_peak_ratio_local: f64,
     /// Fluid particles outside the tank at the end (x < 0, x > 4a or y < 0; above the open
     /// top counts as inside).
     pub particles_outside: usize,
@@ -279,6 +284,9 @@ pub struct DamBreakResult {
     /// (t, p) after every step at the far-wall probe (Pa; 0 while no fluid is within a kernel
     /// support of it).
     pub probe: Vec<(f64, f64)>,
+    /// (t, η) after every step: the depth of the water standing at the far wall (m,
+    /// [`wall_water_depth`]).
+    pub wall_depth: Vec<(f64, f64)>,
 }
 
 /// Height of the far-wall pressure probe above the floor, in units of a (the issue's ≈ 0.1 a;
@@ -297,6 +305,34 @@ pub fn probe_pressure(sim: &Isph<2>, dx: f64) -> f64 {
     };
     let p = sample_probes(&[probe], &sim.particles, sim.kernel(), &sim.rest_density())[0];
     if p.is_nan() { 0.0 } else { p }
+}
+
+/// The depth η of the water standing against the far wall: the fluid particles within 2 Δx of
+/// the wall, climbed from the floor while the gap to the next one up is at most 2 Δx (a jet or
+/// a splash above a gap is not part of the column), to the top one plus Δx/2; 0 when none is
+/// within 1.5 Δx of the floor (a dry wall).
+pub fn wall_water_depth(sim: &Isph<2>, dx: f64) -> f64 {
+    let p = &sim.particles;
+    let wall = 4.0 * COLUMN_WIDTH;
+    let mut heights: Vec<f64> = (0..p.len())
+        .filter(|&i| p.kind[i] == ParticleKind::Fluid && p.position[i][0] > wall - 2.0 * dx)
+        .map(|i| p.position[i][1])
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    let Some(&lowest) = heights.first() else {
+        return 0.0;
+    };
+    if lowest > 1.5 * dx {
+        return 0.0;
+    }
+    let mut top = lowest;
+    for &y in &heights[1..] {
+        if y - top > 2.0 * dx {
+            break;
+        }
+        top = y;
+    }
+    top + 0.5 * dx
 }
 
 /// The fluid column [0, a]×[0, 2a] on the lattice (i + ½)Δx, Δx = a/nx, in a tank [0, 4a]×[0,
@@ -407,6 +443,7 @@ pub fn run_dambreak(
     let start = Instant::now();
     let mut reached_wall = false;
     let mut probe = vec![(0.0, probe_pressure(&sim, dx))];
+    let mut wall_depth = vec![(0.0, wall_water_depth(&sim, dx))];
     let mut stopped = None;
     while sim.time < cfg.end_time * (1.0 - 1e-12) {
         let r = match sim.step() {
@@ -428,6 +465,7 @@ pub fn run_dambreak(
             reached_wall = z >= far;
         }
         probe.push((sim.time, probe_pressure(&sim, dx)));
+        wall_depth.push((sim.time, wall_water_depth(&sim, dx)));
         let (v, v0) = sim.fluid_volume();
         volume_error_max = volume_error_max.max((v / v0 - 1.0).abs());
         while next_snapshot < snapshot_times.len() && tt >= snapshot_times[next_snapshot] {
@@ -451,6 +489,16 @@ pub fn run_dambreak(
         .map(|p| p.1)
         .fold(0.0, f64::max)
         / probe_hydrostatic;
+    let rho_g = sim.options().density * GRAVITY;
+    let probe_late_peak_ratio_local = probe
+        .iter()
+        .zip(&wall_depth)
+        .filter(|(p, _)| p.0 > 1.0)
+        .map(|(p, d)| {
+            let local = rho_g * (d.1 - PROBE_HEIGHT * COLUMN_WIDTH);
+            p.1 / local.max(probe_hydrostatic)
+        })
+        .fold(0.0, f64::max);
     let result = DamBreakResult {
         benchmark: "dambreak",
         nx: cfg.nx,
@@ -476,6 +524,7 @@ pub fn run_dambreak(
         probe_peak_time,
         probe_hydrostatic,
         probe_late_peak_ratio,
+        probe_late_peak_ratio_local,
         particles_outside: sim
             .particles
             .position
@@ -491,6 +540,7 @@ pub fn run_dambreak(
         front,
         height,
         probe,
+        wall_depth,
     };
     Ok((result, sim))
 }
@@ -571,6 +621,8 @@ pub fn plot_probe(r: &DamBreakResult, dir: &std::path::Path) -> Result<std::path
     use crate::io::plot::{LinearPanel, Marker, Series, draw_linear};
     let t_end = r.probe.last().map_or(0.0, |p| p.0);
     let line = |v: f64| vec![(0.0, v), (t_end, v)];
+    // ρ₀ g, from the at-rest value ρ₀ g (a/2 − y_probe).
+    let rho_g = r.probe_hydrostatic / ((0.5 - PROBE_HEIGHT) * COLUMN_WIDTH);
     let series = vec![
         Series {
             label: format!(
@@ -596,6 +648,17 @@ pub fn plot_probe(r: &DamBreakResult, dir: &std::path::Path) -> Result<std::path
             marker: Marker::Circle,
             dashed: false,
         },
+        Series {
+            label: "hydrostatic of the water standing at the wall, ρ₀ g (η − y_probe)".into(),
+            points: r
+                .wall_depth
+                .iter()
+                .map(|&(t, d)| (t, rho_g * (d - PROBE_HEIGHT * COLUMN_WIDTH).max(0.0)))
+                .collect(),
+            color: (44, 160, 44),
+            marker: Marker::Circle,
+            dashed: true,
+        },
     ];
     let path = dir.join("probe_pressure.png");
     draw_linear(
@@ -612,15 +675,16 @@ pub fn plot_probe(r: &DamBreakResult, dir: &std::path::Path) -> Result<std::path
     Ok(path)
 }
 
-/// Writes `front.csv` (T, Z, H) and `probe.csv` (t, p) into `dir`.
+/// Writes `front.csv` (T, Z, H) and `probe.csv` (t, p, η: the water depth at the far wall)
+/// into `dir`.
 pub fn write_histories(r: &DamBreakResult, dir: &std::path::Path) -> Result<()> {
     let mut front = String::from("T,Z,H\n");
     for (f, h) in r.front.iter().zip(&r.height) {
         front.push_str(&format!("{},{},{}\n", f.0, f.1, h.1));
     }
-    let mut probe = String::from("t,p\n");
-    for p in &r.probe {
-        probe.push_str(&format!("{},{}\n", p.0, p.1));
+    let mut probe = String::from("t,p,wall_depth\n");
+    for (p, d) in r.probe.iter().zip(&r.wall_depth) {
+        probe.push_str(&format!("{},{},{}\n", p.0, p.1, d.1));
     }
     for (name, text) in [("front.csv", front), ("probe.csv", probe)] {
         let path = dir.join(name);
