@@ -284,9 +284,9 @@ pub struct DamBreakResult {
     /// (t, p) after every step at the far-wall probe (Pa; 0 while no fluid is within a kernel
     /// support of it).
     pub probe: Vec<(f64, f64)>,
-    /// (t, η) after every step: the depth of the water standing at the far wall (m,
+    /// The depth η of the water standing at the far wall at each of `probe`'s times (m,
     /// [`wall_water_depth`]).
-    pub wall_depth: Vec<(f64, f64)>,
+    pub wall_depth: Vec<f64>,
 }
 
 /// Height of the far-wall pressure probe above the floor, in units of a (the issue's ≈ 0.1 a;
@@ -333,6 +333,12 @@ pub fn wall_water_depth(sim: &Isph<2>, dx: f64) -> f64 {
         top = y;
     }
     top + 0.5 * dx
+}
+
+/// The hydrostatic pressure ρ₀ g (η − y_probe) at the probe under water standing η deep at the
+/// far wall (negative below the probe).
+fn standing_hydrostatic(rho_g: f64, depth: f64) -> f64 {
+    rho_g * (depth - PROBE_HEIGHT * COLUMN_WIDTH)
 }
 
 /// The fluid column [0, a]×[0, 2a] on the lattice (i + ½)Δx, Δx = a/nx, in a tank [0, 4a]×[0,
@@ -443,7 +449,7 @@ pub fn run_dambreak(
     let start = Instant::now();
     let mut reached_wall = false;
     let mut probe = vec![(0.0, probe_pressure(&sim, dx))];
-    let mut wall_depth = vec![(0.0, wall_water_depth(&sim, dx))];
+    let mut wall_depth = vec![wall_water_depth(&sim, dx)];
     let mut stopped = None;
     while sim.time < cfg.end_time * (1.0 - 1e-12) {
         let r = match sim.step() {
@@ -465,7 +471,7 @@ pub fn run_dambreak(
             reached_wall = z >= far;
         }
         probe.push((sim.time, probe_pressure(&sim, dx)));
-        wall_depth.push((sim.time, wall_water_depth(&sim, dx)));
+        wall_depth.push(wall_water_depth(&sim, dx));
         let (v, v0) = sim.fluid_volume();
         volume_error_max = volume_error_max.max((v / v0 - 1.0).abs());
         while next_snapshot < snapshot_times.len() && tt >= snapshot_times[next_snapshot] {
@@ -494,10 +500,7 @@ pub fn run_dambreak(
         .iter()
         .zip(&wall_depth)
         .filter(|(p, _)| p.0 > 1.0)
-        .map(|(p, d)| {
-            let local = rho_g * (d.1 - PROBE_HEIGHT * COLUMN_WIDTH);
-            p.1 / local.max(probe_hydrostatic)
-        })
+        .map(|(p, &d)| p.1 / standing_hydrostatic(rho_g, d).max(probe_hydrostatic))
         .fold(0.0, f64::max);
     let result = DamBreakResult {
         benchmark: "dambreak",
@@ -651,9 +654,10 @@ pub fn plot_probe(r: &DamBreakResult, dir: &std::path::Path) -> Result<std::path
         Series {
             label: "hydrostatic of the water standing at the wall, ρ₀ g (η − y_probe)".into(),
             points: r
-                .wall_depth
+                .probe
                 .iter()
-                .map(|&(t, d)| (t, rho_g * (d - PROBE_HEIGHT * COLUMN_WIDTH).max(0.0)))
+                .zip(&r.wall_depth)
+                .map(|(p, &d)| (p.0, standing_hydrostatic(rho_g, d).max(0.0)))
                 .collect(),
             color: (44, 160, 44),
             marker: Marker::Circle,
@@ -684,7 +688,7 @@ pub fn write_histories(r: &DamBreakResult, dir: &std::path::Path) -> Result<()> 
     }
     let mut probe = String::from("t,p,wall_depth\n");
     for (p, d) in r.probe.iter().zip(&r.wall_depth) {
-        probe.push_str(&format!("{},{},{}\n", p.0, p.1, d.1));
+        probe.push_str(&format!("{},{},{}\n", p.0, p.1, d));
     }
     for (name, text) in [("front.csv", front), ("probe.csv", probe)] {
         let path = dir.join(name);

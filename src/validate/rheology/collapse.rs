@@ -265,28 +265,25 @@ fn deposit(sim: &Isph<2>, dx: f64) -> Vec<bool> {
         sizes.push(size);
     }
     // The largest cluster (the first of equal ones).
-    let largest = (0..sizes.len()).fold(None, |best: Option<usize>, k| match best {
-        Some(b) if sizes[b] >= sizes[k] => Some(b),
-        _ => Some(k),
-    });
+    let largest = (0..sizes.len()).max_by_key(|&k| (sizes[k], std::cmp::Reverse(k)));
     label.iter().map(|&l| Some(l) == largest).collect()
 }
 
-/// The front: the largest x of a particle of the heap, plus half a spacing.
-fn front(sim: &Isph<2>, heap: &[bool], dx: f64) -> f64 {
+/// The front: the largest x of a particle of the set, plus half a spacing.
+fn front(sim: &Isph<2>, set: &[bool], dx: f64) -> f64 {
     let p = &sim.particles;
     (0..p.len())
-        .filter(|&i| heap[i])
+        .filter(|&i| set[i])
         .map(|i| p.position[i][0])
         .fold(0.0, f64::max)
         + 0.5 * dx
 }
 
-/// The deposit's height at the wall: the highest particle of the heap within L₀/4 of it.
-fn wall_height(sim: &Isph<2>, heap: &[bool], l0: f64, dx: f64) -> f64 {
+/// The deposit's height at the wall: its highest particle within L₀/4 of it.
+fn wall_height(sim: &Isph<2>, deposit: &[bool], l0: f64, dx: f64) -> f64 {
     let p = &sim.particles;
     (0..p.len())
-        .filter(|&i| heap[i] && p.position[i][0] < 0.25 * l0)
+        .filter(|&i| deposit[i] && p.position[i][0] < 0.25 * l0)
         .map(|i| p.position[i][1])
         .fold(0.0, f64::max)
         + 0.5 * dx
@@ -316,11 +313,11 @@ pub fn run_collapse(
             break;
         }
     }
-    let heap = deposit(&sim, dx);
+    let in_deposit = deposit(&sim, dx);
     let outside = (0..sim.particles.len())
-        .filter(|&i| sim.particles.kind[i] == ParticleKind::Fluid && !heap[i])
+        .filter(|&i| sim.particles.kind[i] == ParticleKind::Fluid && !in_deposit[i])
         .count();
-    let runout = (front(&sim, &heap, dx) - l0) / l0;
+    let runout = (front(&sim, &in_deposit, dx) - l0) / l0;
     let length = tank_length(cfg);
     let p = &sim.particles;
     let in_tank: Vec<bool> = (0..p.len())
@@ -337,7 +334,7 @@ pub fn run_collapse(
         expected: LAJEUNESSE_2005.runout(cfg.aspect),
         expected_lube: LUBE_2005.runout(cfg.aspect),
         final_speed: last_speed / (GRAVITY * h0).sqrt(),
-        height: wall_height(&sim, &heap, l0, dx) / l0,
+        height: wall_height(&sim, &in_deposit, l0, dx) / l0,
         detached: outside,
         escaped,
         across: cfg.across,
