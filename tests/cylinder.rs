@@ -1,7 +1,8 @@
 //! Flow past a cylinder through the open channel (issue 6), coarse and short: at Re = 100 the
 //! wake is unstable, so once the brief kick has ended the lift must keep changing sign at the
 //! shedding frequency (Williamson 1988: St = 0.164), while the inflow and outflow buffers keep
-//! the number of fluid particles bounded, and the drag must stay positive at every step. The
+//! the number of fluid particles bounded, and the drag must stay positive at every step (and
+//! above a third of its mean on all but a few). The
 //! wake is under tension (p < 0 behind the cylinder and in the vortices): the particles there
 //! must neither pair up nor open voids (no tensile instability).
 
@@ -31,18 +32,28 @@ fn vortex_shedding_starts_and_the_particle_count_stays_bounded() {
         "voids or clumps where p < 0: {tension:?}"
     );
     // The stream pushes the cylinder downstream at every step once the impulsive start is
-    // over (at Re = 100 the drag oscillates by a few % about its mean). The open boundaries
-    // renumber the particles as they create and delete them: a force summed over stale
-    // indices read zero or a fraction of the drag on such steps.
-    let weakest = r
+    // over. The open boundaries renumber the particles as they create and delete them: a force
+    // summed over stale indices read zero or a fraction of the drag on every such step (one in
+    // five here, a new inlet column every Δx/U). At D/Δx = 5 the pair drag of a single step
+    // is noisy, σ ≈ 0.2–0.5 about its mean of 1.5, so that over the ~950 steps one may dip
+    // below 0.5 (0.51 and 0.18 in two runs that differ by round-off only, the second in a
+    // noisy spell at t ≈ 39); the renumbering fault would put a fifth of the steps there.
+    let drag: Vec<f64> = r
         .history
         .iter()
         .filter(|s| s.0 >= 1.0)
         .map(|s| s.1)
-        .fold(f64::INFINITY, f64::min);
+        .collect();
+    let weakest = drag.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(
-        weakest > 0.5,
+        weakest > 0.0,
         "the drag coefficient fell to {weakest:.3} in a step"
+    );
+    let weak = drag.iter().filter(|&&c| c < 0.5).count();
+    assert!(
+        weak * 100 < drag.len(),
+        "{weak} of {} steps with a drag coefficient below 0.5",
+        drag.len()
     );
     // The lift averaged over 1 D/U (its step-to-step pressure noise removed), after the kick.
     let lift: Vec<(f64, f64)> = r

@@ -8,7 +8,7 @@
 //! the thread count.
 
 use super::CsrMatrix;
-use super::sparse::apply_by_columns;
+use super::sparse::{apply_by_columns, row_dot};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
 use faer::sparse::linalg::lu::{LuRef, NumericLu, SymbolicLu, factorize_symbolic_lu};
@@ -556,10 +556,7 @@ fn gauss_seidel(a: &CsrMatrix, inv_diag: &[f64], r: &[f64], z: &mut [f64], backw
     let (row_ptr, col_idx, values) = a.raw();
     let mut step = |i: usize| {
         let span = row_ptr[i]..row_ptr[i + 1];
-        let mut s = r[i];
-        for (&c, &v) in col_idx[span.clone()].iter().zip(&values[span]) {
-            s -= v * z[c as usize];
-        }
+        let s = r[i] - row_dot(&col_idx[span.clone()], &values[span], z);
         z[i] += s * inv_diag[i];
     };
     if backward {

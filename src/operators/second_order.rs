@@ -112,6 +112,21 @@ fn norm1<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The pair vector u_ij = [G_ij; 2 ω_ij q_ij h] of the scaled coupled system (module docs,
+/// ω_ij = (d_ij·G_ij)/r⁴): one rank-one term of K and the pair's right-hand side; its first D
+/// entries are G_ij, the other D(D+1)/2 the Hessian equations' weights.
+#[inline]
+fn pair_rhs<const D: usize, const N: usize>(
+    g: &SVector<f64, D>,
+    d: &SVector<f64, D>,
+    h: f64,
+) -> SVector<f64, N> {
+    let r2 = d.norm_squared();
+    let two_omega_h = 2.0 * d.dot(g) / (r2 * r2) * h;
+    let q = quadratic(d);
+    SVector::<f64, N>::from_fn(|a, _| if a < D { g[a] } else { two_omega_h * q[a - D] })
+}
+
 /// The self-consistent 2nd-order gradient and full-inverse Laplacian (module docs): exact for
 /// quadratic fields on any cloud. A particle whose (scaled) coupled matrix has a 1-norm
 /// condition number above `max_condition` falls back to the corrected gradient and the standard
@@ -140,6 +155,7 @@ fn second_order_sized<const D: usize, const N: usize>(
     let nh = hessian_len(D);
     assert_eq!(N, D + nh, "coupled system size");
     let h = input.kernel.h();
+    let half_inv_h = 0.5 / h;
     // (Laplacian weight, 2nd-order gradient weight, corrected gradient weight G_ij) per pair.
     type Weights<const D: usize> = (f64, SVector<f64, D>, SVector<f64, D>);
     let mut all: Vec<Weights<D>> =
@@ -152,32 +168,20 @@ fn second_order_sized<const D: usize, const N: usize>(
         let nbrs = graph.neighbours_of(i);
         let disp = graph.displacements_of(i);
         // Pass 1: G_ij, and the scaled coupled matrix K (module docs; Hessian unknowns and
-        // equations scaled by h).
+        // equations scaled by h) as a sum of rank-one terms K = Σ_j u_ij v_ijᵀ with
+        // u_ij = [G_ij; 2 ω_ij q_ij h] (also the pair's right-hand side below) and
+        // v_ij = [d_ij; q_ij/(2h)]: the blocks A = Σ G dᵀ, B = ½ Σ G qᵀ/h, C = 2 Σ ω q dᵀ h and
+        // M = Σ ω q qᵀ of the module docs, entry for entry.
         let mut k = SMatrix::<f64, N, N>::zeros();
         for ((w, &j), d) in row.iter_mut().zip(nbrs).zip(disp) {
             let r = d.norm();
             let g = l * input.kernel.gradient(&(-d), r) * input.volume[j as usize];
             w.2 = g;
-            let r2 = r * r;
-            let omega = d.dot(&g) / (r2 * r2);
+            let u = pair_rhs::<D, N>(&g, d, h);
             let q = quadratic(d);
-            for a in 0..D {
-                for c in 0..D {
-                    k[(a, c)] += g[a] * d[c];
-                }
-                for e in 0..nh {
-                    k[(a, D + e)] += 0.5 * g[a] * q[e] / h;
-                }
-            }
-            for e in 0..nh {
-                let wq = omega * q[e];
-                for c in 0..D {
-                    k[(D + e, c)] += 2.0 * wq * d[c] * h;
-                }
-                for f in 0..nh {
-                    k[(D + e, D + f)] += wq * q[f];
-                }
-            }
+            let v =
+                SVector::<f64, N>::from_fn(|a, _| if a < D { d[a] } else { q[a - D] * half_inv_h });
+            k.ger(1.0, &u, &v, 1.0);
         }
         let inverse = if k.iter().all(|v| v.is_finite()) {
             k.try_inverse().filter(|inv| {
@@ -190,32 +194,19 @@ fn second_order_sized<const D: usize, const N: usize>(
         match inverse {
             Some(inv) => {
                 // Rows of K⁻¹ selected by the Laplacian (scaled Hessian unknowns, ÷ h) and the
-                // gradient: the weight of pair j is that row · [G_ij; 2 ω_ij q_ij h].
-                let mut lap_row = [0.0; N];
-                let mut grad_rows = [[0.0; N]; D];
+                // gradient: the weight of pair j is that row · u_ij = [G_ij; 2 ω_ij q_ij h].
+                // Row 0: the Laplacian; rows 1..=D: the gradient (row 3 stays zero in 2D).
+                let mut select = SMatrix::<f64, 4, N>::zeros();
                 for c in 0..N {
                     for a in 0..D {
-                        lap_row[c] += inv[(D + a, c)] / h;
-                    }
-                    for (a, gr) in grad_rows.iter_mut().enumerate() {
-                        gr[c] = inv[(a, c)];
+                        select[(0, c)] += inv[(D + a, c)] / h;
+                        select[(1 + a, c)] = inv[(a, c)];
                     }
                 }
                 for (w, d) in row.iter_mut().zip(disp) {
-                    let g = w.2;
-                    let r2 = d.norm_squared();
-                    let omega = d.dot(&g) / (r2 * r2);
-                    let q = quadratic(d);
-                    let mut rhs = [0.0; N];
-                    for a in 0..D {
-                        rhs[a] = g[a];
-                    }
-                    for e in 0..nh {
-                        rhs[D + e] = 2.0 * omega * q[e] * h;
-                    }
-                    let dot = |v: &[f64; N]| v.iter().zip(&rhs).map(|(x, y)| x * y).sum::<f64>();
-                    w.0 = dot(&lap_row);
-                    w.1 = SVector::from_fn(|a, _| dot(&grad_rows[a]));
+                    let y = select * pair_rhs::<D, N>(&w.2, d, h);
+                    w.0 = y[0];
+                    w.1 = SVector::from_fn(|a, _| y[1 + a]);
                 }
                 false
             }
