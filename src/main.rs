@@ -221,6 +221,11 @@ struct CylinderArgs {
     /// wall per pair, Morris et al. 1997) or adami (wall velocity 2U_w − ũ, Adami et al. 2012).
     #[arg(long, default_value = "pairwise")]
     wall_velocity: String,
+    /// Build the cylinder and the fluid around it from concentric rings of particles (the
+    /// wall surface exactly the circle r = D/2 at every resolution) instead of cutting the
+    /// circle out of the lattice.
+    #[arg(long)]
+    body_fitted: bool,
     /// Print the result as one JSON object on stdout (progress goes to stderr).
     #[arg(long)]
     json: bool,
@@ -715,6 +720,7 @@ fn validate_cylinder(args: CylinderArgs) -> Result<(), Failure> {
             cfg
         };
         cfg.pairwise_wall_velocity = pairwise_wall_velocity(&args.wall_velocity)?;
+        cfg.body_fitted = args.body_fitted;
         if let Some(t) = args.end_time {
             cfg.end_time = t;
         }

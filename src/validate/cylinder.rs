@@ -55,6 +55,12 @@ pub struct CylinderConfig {
     pub confined: bool,
     /// Height of the cylinder's centre above the lower side, in D (`None`: the middle).
     pub centre_height: Option<f64>,
+    /// The cylinder and the fluid next to it as concentric rings of particles (see
+    /// [`body_fitted_rings`]) instead of the lattice points inside (wall) and outside (fluid)
+    /// the circle: the staircase of the lattice changes its shape with every resolution (its
+    /// area is that of a circle 0.995–1.017 D across at D/Δx = 10–16), the rings are the same
+    /// arrangement at every resolution.
+    pub body_fitted: bool,
 }
 
 impl CylinderConfig {
@@ -80,6 +86,7 @@ impl CylinderConfig {
             pairwise_wall_velocity: true,
             confined: false,
             centre_height: None,
+            body_fitted: false,
         }
     }
 
@@ -102,6 +109,7 @@ impl CylinderConfig {
             pairwise_wall_velocity: true,
             confined: true,
             centre_height: Some(2.0),
+            body_fitted: false,
         }
     }
 
@@ -178,6 +186,8 @@ pub struct CylinderReport {
     pub re: f64,
     /// D/Δx.
     pub resolution: usize,
+    /// Whether the cylinder was built from rings ([`CylinderConfig::body_fitted`]).
+    pub body_fitted: bool,
     /// Mean drag coefficient over the statistics window from the momentum balance of a
     /// control volume around the cylinder ([`CylinderFlow::control_volume_force`], with the
     /// momentum change over the window). On the DFG benchmark 2D-1 at D/Δx = 10 it is within
@@ -379,33 +389,78 @@ impl CylinderFlow {
             Inflow::Uniform { speed: 1.0 }
         };
         let radius = 0.5;
-        let shape = Shape::Ball { radius };
-        let depth = kernel.support_radius() + 0.5 * dx;
-        let body = shape.particles(dx, &SVector::zeros(), depth)?;
-        let body_points: Vec<SVector<f64, 2>> = body.iter().map(|b| centre + b.offset).collect();
         let mut p = Particles::<2>::new();
         let (mut normals, mut distances) = (Vec::new(), Vec::new());
         let start = SVector::from([-buffer + 0.5 * dx, 0.5 * dx]);
-        for x in lattice_points::<2>(start, dx, [along, across]) {
-            let r = (x - centre).norm();
-            if r < radius + dx {
-                let near = r < radius || body_points.iter().any(|y| (x - y).norm() < 0.75 * dx);
-                if near {
+        let depth = kernel.support_radius() + 0.5 * dx;
+        if config.body_fitted {
+            let rings = body_fitted_rings(radius, dx, depth, layers);
+            let ring_fluid: Vec<SVector<f64, 2>> = rings
+                .iter()
+                .filter(|r| r.depth < 0.0)
+                .map(|r| centre + r.offset)
+                .collect();
+            // The lattice beyond the fluid rings, less the points that would crowd them.
+            let outer = radius + layers as f64 * dx;
+            for x in lattice_points::<2>(start, dx, [along, across]) {
+                let r = (x - centre).norm();
+                if r < outer
+                    || (r < outer + dx && ring_fluid.iter().any(|y| (x - y).norm() < 0.75 * dx))
+                {
                     continue;
                 }
+                let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
+                p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
+                normals.push(SVector::zeros());
+                distances.push(0.0);
             }
-            let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
-            p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
-            normals.push(SVector::zeros());
-            distances.push(0.0);
-        }
-        for (b, x) in body.iter().zip(&body_points) {
-            let i = p.push(*x, ParticleKind::Wall, dx * dx, 1.0);
-            p.body[i] = 0;
-            normals.push(b.normal);
-            // Each cylinder particle's depth below the surface (floored so that the outermost
-            // layer, which may sit on the surface, still counts as a wall with a distance).
-            distances.push(b.depth.max(1e-3 * dx));
+            for ring in &rings {
+                let x = centre + ring.offset;
+                if ring.depth < 0.0 {
+                    let i = p.push(x, ParticleKind::Fluid, ring.volume, 1.0);
+                    p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
+                    normals.push(SVector::zeros());
+                    distances.push(0.0);
+                } else {
+                    let i = p.push(x, ParticleKind::Wall, ring.volume, 1.0);
+                    p.body[i] = 0;
+                    // The radial normal (none for a particle at the centre).
+                    let r = ring.offset.norm();
+                    normals.push(if r > 0.0 {
+                        ring.offset / r
+                    } else {
+                        SVector::zeros()
+                    });
+                    distances.push(ring.depth);
+                }
+            }
+        } else {
+            let shape = Shape::Ball { radius };
+            let body = shape.particles(dx, &SVector::zeros(), depth)?;
+            let body_points: Vec<SVector<f64, 2>> =
+                body.iter().map(|b| centre + b.offset).collect();
+            for x in lattice_points::<2>(start, dx, [along, across]) {
+                let r = (x - centre).norm();
+                if r < radius + dx {
+                    let near = r < radius || body_points.iter().any(|y| (x - y).norm() < 0.75 * dx);
+                    if near {
+                        continue;
+                    }
+                }
+                let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
+                p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
+                normals.push(SVector::zeros());
+                distances.push(0.0);
+            }
+            for (b, x) in body.iter().zip(&body_points) {
+                let i = p.push(*x, ParticleKind::Wall, dx * dx, 1.0);
+                p.body[i] = 0;
+                normals.push(b.normal);
+                // Each cylinder particle's depth below the surface (floored so that the
+                // outermost layer, which may sit on the surface, still counts as a wall with a
+                // distance).
+                distances.push(b.depth.max(1e-3 * dx));
+            }
         }
         if config.confined {
             // Wall layers below and above, running past both buffers by a kernel support,
@@ -918,6 +973,7 @@ pub fn run_cylinder(
         benchmark: "cylinder",
         re: config.re,
         resolution: config.resolution,
+        body_fitted: config.body_fitted,
         cd_mean,
         cd_pair,
         cl_mean,
@@ -1086,6 +1142,75 @@ pub fn write_cylinder_outputs(
     Ok(vec![csv, forces, vort])
 }
 
+/// One particle of [`body_fitted_rings`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingParticle {
+    /// Position relative to the cylinder's centre.
+    pub offset: SVector<f64, 2>,
+    /// Depth below the cylinder's surface (positive: a wall particle; negative: a fluid
+    /// particle that far outside).
+    pub depth: f64,
+    /// The area of its share of the ring, 2π r Δx / n.
+    pub volume: f64,
+}
+
+/// A cylinder of radius `radius` and the fluid around it as concentric rings of particles
+/// spaced `dx` apart radially: wall rings at r = R − (k + ½)Δx down to a depth `wall_depth`
+/// (at least one ring, and none through the centre) and `fluid_rings` fluid rings at
+/// r = R + (k + ½)Δx. Ring k holds n = round(2π r/Δx) particles (a spacing along the ring
+/// within a few per cent of Δx), each with the area 2π r Δx/n of its share of the annulus, so
+/// that the rings fill exactly the annulus R − K_wΔx ≤ r ≤ R + K_fΔx and the wall surface is
+/// the circle r = R at every resolution. Successive rings are turned by half a spacing against
+/// each other, so that no two sit on one ray (as in a hexagonal packing).
+pub fn body_fitted_rings(
+    radius: f64,
+    dx: f64,
+    wall_depth: f64,
+    fluid_rings: usize,
+) -> Vec<RingParticle> {
+    let mut rings = Vec::new();
+    let push_ring = |rings: &mut Vec<RingParticle>, r: f64, depth: f64, k: usize| {
+        let n = ((2.0 * std::f64::consts::PI * r / dx).round() as usize).max(1);
+        let volume = 2.0 * std::f64::consts::PI * r * dx / n as f64;
+        let turn = if k % 2 == 1 { 0.5 } else { 0.0 };
+        for m in 0..n {
+            let angle = 2.0 * std::f64::consts::PI * (m as f64 + turn) / n as f64;
+            rings.push(RingParticle {
+                offset: SVector::from([r * angle.cos(), r * angle.sin()]),
+                depth,
+                volume,
+            });
+        }
+    };
+    let mut k = 0;
+    loop {
+        let depth = (k as f64 + 0.5) * dx;
+        let r = radius - depth;
+        if k > 0 && depth > wall_depth + 1e-9 * dx {
+            break;
+        }
+        if r < 0.5 * dx {
+            // What is left of the disc, r < R − kΔx, as one particle at the centre.
+            let rest = radius - k as f64 * dx;
+            if rest > 0.25 * dx {
+                rings.push(RingParticle {
+                    offset: SVector::zeros(),
+                    depth: radius,
+                    volume: std::f64::consts::PI * rest * rest,
+                });
+            }
+            break;
+        }
+        push_ring(&mut rings, r, depth, k);
+        k += 1;
+    }
+    for k in 0..fluid_rings {
+        let depth = -(k as f64 + 0.5) * dx;
+        push_ring(&mut rings, radius - depth, depth, k + 1);
+    }
+    rings
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1137,5 +1262,60 @@ mod tests {
     fn williamson_relation_at_re_100() {
         // The tabulated value in reference/cylinder_strouhal_williamson1998.csv.
         assert!((williamson_strouhal(100.0) - 0.16434).abs() < 1e-5);
+    }
+
+    #[test]
+    fn body_fitted_rings_fill_their_annuli_and_put_the_surface_on_the_circle() {
+        use std::f64::consts::PI;
+        for resolution in [5usize, 10, 13, 16] {
+            let dx = 1.0 / resolution as f64;
+            let (radius, depth, fluid) = (0.5, 3.5 * dx, 3);
+            let rings = body_fitted_rings(radius, dx, depth, fluid);
+            // The wall rings fill R − K_w Δx ≤ r ≤ R (the whole disc where they reach the
+            // centre), the fluid rings R ≤ r ≤ R + 3Δx: exactly, as areas.
+            let wall: Vec<_> = rings.iter().filter(|r| r.depth > 0.0).collect();
+            let wall_area: f64 = wall.iter().map(|r| r.volume).sum();
+            let deepest = wall.iter().map(|r| r.depth).fold(0.0, f64::max);
+            let inner = if deepest >= radius {
+                0.0
+            } else {
+                radius - deepest - 0.5 * dx
+            };
+            let expected = PI * (radius * radius - inner * inner);
+            assert!(
+                (wall_area - expected).abs() < 1e-12,
+                "D/Δx {resolution}: wall area {wall_area} vs {expected}"
+            );
+            let fluid_area: f64 = rings
+                .iter()
+                .filter(|r| r.depth < 0.0)
+                .map(|r| r.volume)
+                .sum();
+            let outer = radius + fluid as f64 * dx;
+            assert!((fluid_area - PI * (outer * outer - radius * radius)).abs() < 1e-12);
+            for r in &rings {
+                let dist = r.offset.norm();
+                if r.depth > 0.0 {
+                    assert!(dist < radius, "a wall particle outside the circle");
+                    assert!((dist - (radius - r.depth)).abs() < 1e-12 || dist == 0.0);
+                } else {
+                    assert!((dist - (radius - r.depth)).abs() < 1e-12);
+                }
+                // Every particle's share of its ring is within 10 % of a lattice cell.
+                if dist > 0.0 {
+                    assert!(
+                        (r.volume / (dx * dx) - 1.0).abs() < 0.1,
+                        "volume {}",
+                        r.volume
+                    );
+                }
+            }
+            // Nearest neighbours no closer than 0.8 Δx (no crowding between the rings).
+            for (a, p) in rings.iter().enumerate() {
+                for q in &rings[a + 1..] {
+                    assert!((p.offset - q.offset).norm() > 0.8 * dx);
+                }
+            }
+        }
     }
 }
