@@ -113,17 +113,18 @@ fn norm1<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
 }
 
 /// The pair vector u_ij = [G_ij; 2 ω_ij q_ij h] of the scaled coupled system (module docs,
+/// q_ij = [`quadratic`] of d_ij,
 /// ω_ij = (d_ij·G_ij)/r⁴): one rank-one term of K and the pair's right-hand side; its first D
 /// entries are G_ij, the other D(D+1)/2 the Hessian equations' weights.
 #[inline]
 fn pair_rhs<const D: usize, const N: usize>(
     g: &SVector<f64, D>,
     d: &SVector<f64, D>,
+    q: &[f64; 6],
     h: f64,
 ) -> SVector<f64, N> {
     let r2 = d.norm_squared();
     let two_omega_h = 2.0 * d.dot(g) / (r2 * r2) * h;
-    let q = quadratic(d);
     SVector::<f64, N>::from_fn(|a, _| if a < D { g[a] } else { two_omega_h * q[a - D] })
 }
 
@@ -177,8 +178,8 @@ fn second_order_sized<const D: usize, const N: usize>(
             let r = d.norm();
             let g = l * input.kernel.gradient(&(-d), r) * input.volume[j as usize];
             w.2 = g;
-            let u = pair_rhs::<D, N>(&g, d, h);
             let q = quadratic(d);
+            let u = pair_rhs::<D, N>(&g, d, &q, h);
             let v =
                 SVector::<f64, N>::from_fn(|a, _| if a < D { d[a] } else { q[a - D] * half_inv_h });
             k.ger(1.0, &u, &v, 1.0);
@@ -204,7 +205,7 @@ fn second_order_sized<const D: usize, const N: usize>(
                     }
                 }
                 for (w, d) in row.iter_mut().zip(disp) {
-                    let y = select * pair_rhs::<D, N>(&w.2, d, h);
+                    let y = select * pair_rhs::<D, N>(&w.2, d, &quadratic(d), h);
                     w.0 = y[0];
                     w.1 = SVector::from_fn(|a, _| y[1 + a]);
                 }

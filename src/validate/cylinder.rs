@@ -393,6 +393,18 @@ impl CylinderFlow {
         let (mut normals, mut distances) = (Vec::new(), Vec::new());
         let start = SVector::from([-buffer + 0.5 * dx, 0.5 * dx]);
         let depth = kernel.support_radius() + 0.5 * dx;
+        // A fluid particle of area `volume` at x, moving with the inflow, without a wall normal
+        // or distance.
+        let push_fluid = |p: &mut Particles<2>,
+                          normals: &mut Vec<SVector<f64, 2>>,
+                          distances: &mut Vec<f64>,
+                          x: SVector<f64, 2>,
+                          volume: f64| {
+            let i = p.push(x, ParticleKind::Fluid, volume, 1.0);
+            p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
+            normals.push(SVector::zeros());
+            distances.push(0.0);
+        };
         if config.body_fitted {
             let rings = body_fitted_rings(radius, dx, depth, layers);
             let ring_fluid: Vec<SVector<f64, 2>> = rings
@@ -409,18 +421,12 @@ impl CylinderFlow {
                 {
                     continue;
                 }
-                let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
-                p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
-                normals.push(SVector::zeros());
-                distances.push(0.0);
+                push_fluid(&mut p, &mut normals, &mut distances, x, dx * dx);
             }
             for ring in &rings {
                 let x = centre + ring.offset;
                 if ring.depth < 0.0 {
-                    let i = p.push(x, ParticleKind::Fluid, ring.volume, 1.0);
-                    p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
-                    normals.push(SVector::zeros());
-                    distances.push(0.0);
+                    push_fluid(&mut p, &mut normals, &mut distances, x, ring.volume);
                 } else {
                     let i = p.push(x, ParticleKind::Wall, ring.volume, 1.0);
                     p.body[i] = 0;
@@ -447,10 +453,7 @@ impl CylinderFlow {
                         continue;
                     }
                 }
-                let i = p.push(x, ParticleKind::Fluid, dx * dx, 1.0);
-                p.velocity[i] = SVector::from([inflow.speed(&x), 0.0]);
-                normals.push(SVector::zeros());
-                distances.push(0.0);
+                push_fluid(&mut p, &mut normals, &mut distances, x, dx * dx);
             }
             for (b, x) in body.iter().zip(&body_points) {
                 let i = p.push(*x, ParticleKind::Wall, dx * dx, 1.0);
