@@ -222,6 +222,9 @@ pub struct Solver {
     pub shifting: Option<f64>,
     /// Largest shift per step in units of h, > 0 (default 0.2).
     pub shifting_cap: Option<f64>,
+    /// Diffusion coefficient of the shift: `per_step` (C h², Lind et al. 2012) or `velocity`
+    /// (C h |u| Δt, Skillen et al. 2013) (default `per_step`).
+    pub shifting_form: Option<String>,
     /// Relative residual of the PPE solve, in (0, 1) (default 1e-8).
     pub tolerance: Option<f64>,
     /// Iteration limit of the PPE solve, ≥ 1 (default 2000).

@@ -9,7 +9,9 @@ use super::model::{
 use super::parse::closest;
 use super::schema::{AngularVelocity, CaseFile, Shape};
 use crate::fluid::rheology::{Regularisation, Rheology, ViscosityModel};
-use crate::fluid::{BandCompletion, Shifting, ViscousForm, ViscousSolve, ViscousStencil};
+use crate::fluid::{
+    BandCompletion, Shifting, ShiftingForm, ViscousForm, ViscousSolve, ViscousStencil,
+};
 use crate::kernel::KernelKind;
 use crate::linalg::{KrylovOptions, Preconditioner};
 use crate::operators::{GradientModel, LaplacianModel};
@@ -57,6 +59,14 @@ pub fn viscous_solve_name(v: ViscousSolve) -> &'static str {
     match v {
         ViscousSolve::Explicit => "explicit",
         ViscousSolve::Implicit => "implicit",
+    }
+}
+
+/// The case-file name of a shifting form.
+pub fn shifting_form_name(f: ShiftingForm) -> &'static str {
+    match f {
+        ShiftingForm::PerStep => "per_step",
+        ShiftingForm::Velocity => "velocity",
     }
 }
 
@@ -350,6 +360,14 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         cap > 0.0,
         "a positive fraction of h",
     );
+    let shifting_form = c
+        .name(
+            "solver.shifting_form",
+            sv.shifting_form.as_deref().unwrap_or("per_step"),
+            &[ShiftingForm::PerStep, ShiftingForm::Velocity],
+            shifting_form_name,
+        )
+        .unwrap_or_default();
     let tolerance = sv.tolerance.unwrap_or(1e-8);
     let tolerance = c.number(
         "solver.tolerance",
@@ -457,6 +475,7 @@ pub fn validate_case(raw: &CaseFile, file: &Path) -> Result<Case, Vec<Problem>> 
         shifting: (coefficient > 0.0).then_some(Shifting {
             coefficient,
             cap,
+            form: shifting_form,
             ..Shifting::default()
         }),
         krylov: KrylovOptions {
@@ -2220,5 +2239,34 @@ mod tests {
                 .any(|p| p.key == "regions[0].shape.type"
                     && p.message.contains("did you mean `box`"))
         );
+    }
+
+    #[test]
+    fn the_shifting_keys_reach_the_solver() {
+        let case = |solver: &str| {
+            let text = format!(
+                "[simulation]\ndimension = 2\nspacing = 0.1\nend_time = 1.0\n{solver}\
+                 [materials.water]\ndensity = 1000.0\nviscosity = 1.0e-3\n\
+                 [[regions]]\nname = \"water\"\nkind = \"fluid\"\n\
+                 shape = {{ type = \"box\", lower = [0.0, 0.0], upper = [1.0, 1.0] }}\n"
+            );
+            let raw = parse_case_text(&text, Path::new("t.toml")).expect("parses");
+            validate_case(&raw, Path::new("t.toml")).expect("valid")
+        };
+        let s = case("").solver.shifting.expect("on by default");
+        assert_eq!(
+            (s.coefficient, s.cap, s.form),
+            (0.2, 0.2, ShiftingForm::PerStep)
+        );
+        let s =
+            case("[solver]\nshifting = 2.0\nshifting_cap = 0.1\nshifting_form = \"velocity\"\n")
+                .solver
+                .shifting
+                .expect("on");
+        assert_eq!(
+            (s.coefficient, s.cap, s.form),
+            (2.0, 0.1, ShiftingForm::Velocity)
+        );
+        assert!(case("[solver]\nshifting = 0.0\n").solver.shifting.is_none());
     }
 }

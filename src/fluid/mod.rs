@@ -13,5 +13,5 @@ pub use isph::{
     PhaseTimes, PositionUpdate, StepReport, ViscousForm, ViscousSolve, ViscousStencil,
     WallPressure,
 };
-pub use shifting::Shifting;
+pub use shifting::{Shifting, ShiftingForm};
 pub use state::IsphState;

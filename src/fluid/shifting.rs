@@ -6,8 +6,9 @@ use crate::neighbours::NeighbourGraph;
 use nalgebra::SVector;
 use rayon::prelude::*;
 
-/// Fickian particle shifting δr = −C h² ∇C_i, |δr| ≤ cap · h (Lind et al. 2012; lecture
-/// defaults C = 0.2, cap 0.2, NOTES §3.2), with Lind et al.'s anti-clumping weight
+/// Fickian particle shifting δr = −D_i ∇C_i, |δr| ≤ cap · h, with the diffusion coefficient of
+/// `form`: D = C h² per step (Lind et al. 2012; lecture defaults C = 0.2, cap 0.2, NOTES §3.2)
+/// or D_i = C h |u_i| Δt (Skillen et al. 2013, Eq. 13), and Lind et al.'s anti-clumping weight
 /// 1 + R (W_ij/W(Δp))⁴ on each pair of ∇C_i when `anti_clumping` R > 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shifting {
@@ -23,6 +24,23 @@ pub struct Shifting {
     /// closer than Δx/2 (0.4 % of the particles at t = 0.3 s, 12 % without), but in the surface
     /// band it broke the run-up jet into spray that filled the tank; docs/isph.md.
     pub anti_clumping: f64,
+    /// How the diffusion coefficient D of δr = −D ∇C scales.
+    pub form: ShiftingForm,
+}
+
+/// The diffusion coefficient of the Fickian shift δr_i = −D_i ∇C_i.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ShiftingForm {
+    /// D = C h², the same every step (Lind et al. 2012, Eq. 12): a particle next to a
+    /// concentration gradient moves by the same distance per step however slowly the fluid
+    /// moves — at rest too, where it creeps by C h² |∇C| per step.
+    #[default]
+    PerStep,
+    /// D_i = C h |u_i| Δt, the distance the particle travels in the step times C h (Skillen,
+    /// Lind, Stansby & Rogers 2013, Comput. Methods Appl. Mech. Engrg. 265, 163, Eq. 13; the
+    /// form of DualSPHysics, whose default C is 2): the shift is a fixed fraction of the
+    /// particle's own motion, and vanishes where the fluid comes to rest.
+    Velocity,
 }
 
 impl Default for Shifting {
@@ -31,12 +49,14 @@ impl Default for Shifting {
             coefficient: 0.2,
             cap: 0.2,
             anti_clumping: 0.0,
+            form: ShiftingForm::PerStep,
         }
     }
 }
 
-/// Fickian shift of the fluid particles, δr_i = −C h² ∇C_i with ∇C_i = Σ_j V_j ∇_iW_ij evaluated
-/// at the moved positions (pairs of this step, displacements updated by the motion), each
+/// Fickian shift of the fluid particles, δr_i = −D_i ∇C_i (D_i = C h² or C h |δx_i| by
+/// [`ShiftingForm`], δx_i = `moved`[i] the step's motion u_i Δt) with ∇C_i = Σ_j V_j ∇_iW_ij
+/// evaluated at the moved positions (pairs of this step, displacements updated by the motion), each
 /// shift capped at cap·h (Lind et al. 2012, Eq. 12; NOTES §3.2). With `tangential` = (band,
 /// normals), the shift of a particle in the band is first projected on the tangent plane,
 /// δr ← (I − n⊗n) δr (Lind et al. 2012 §3.3; Khayyer, Gotoh & Shimizu 2017; NOTES §3.3), so
@@ -74,7 +94,11 @@ pub(crate) fn fickian_shift<const D: usize>(
                 }
                 grad_c += kernel.gradient(&(-dn), r) * weight;
             }
-            let mut dr = grad_c * (-s.coefficient * h * h);
+            let diffusion = match s.form {
+                ShiftingForm::PerStep => s.coefficient * h * h,
+                ShiftingForm::Velocity => s.coefficient * h * moved[i].norm(),
+            };
+            let mut dr = grad_c * (-diffusion);
             if let Some((band, normal)) = tangential {
                 if band[i] {
                     let n = normal[i];
@@ -123,6 +147,7 @@ mod tests {
                 coefficient: 0.2,
                 cap: 1.0,
                 anti_clumping: r,
+                ..Shifting::default()
             };
             let dr = fickian_shift(&graph, &kernel, &volume, &fluid, &moved, s, None);
             // Opening of the pair along x, and no motion across it (symmetry).
@@ -138,5 +163,48 @@ mod tests {
             weighted > 3.0 * plain,
             "anti-clumping opens the pair by {weighted}, plain {plain}"
         );
+    }
+
+    /// The velocity-scaled form (Skillen et al. 2013) shifts a particle at rest by nothing and,
+    /// for a uniform motion δx, by |δx|/h times the per-step form's shift.
+    #[test]
+    fn the_velocity_form_scales_with_the_motion_and_vanishes_at_rest() {
+        let dx = 0.01;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2).unwrap();
+        // A lattice's edge: ∇C ≠ 0 there, so the per-step form moves the edge particles.
+        let x: Vec<SVector<f64, 2>> =
+            lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [8, 8]);
+        let graph = NeighbourSearch::new(kernel.support_radius())
+            .unwrap()
+            .build(&x)
+            .unwrap();
+        let n = x.len();
+        let volume = vec![dx * dx; n];
+        let fluid = vec![true; n];
+        let per_step = Shifting {
+            cap: 10.0,
+            ..Shifting::default()
+        };
+        let velocity = Shifting {
+            form: ShiftingForm::Velocity,
+            ..per_step
+        };
+        let still = vec![SVector::zeros(); n];
+        let reference = fickian_shift(&graph, &kernel, &volume, &fluid, &still, per_step, None);
+        assert!(reference.iter().any(|d| d.norm() > 1e-3 * dx));
+        let at_rest = fickian_shift(&graph, &kernel, &volume, &fluid, &still, velocity, None);
+        assert!(at_rest.iter().all(|d| d.norm() == 0.0));
+        // A uniform motion leaves the relative positions, so ∇C, as they were.
+        let motion = SVector::from([0.3 * dx, -0.4 * dx]);
+        let moving = vec![motion; n];
+        let shifted = fickian_shift(&graph, &kernel, &volume, &fluid, &moving, velocity, None);
+        let ratio = motion.norm() / kernel.h();
+        for (a, b) in shifted.iter().zip(&reference) {
+            assert!(
+                (a - b * ratio).norm() <= 1e-12 * dx,
+                "{a} against {}",
+                b * ratio
+            );
+        }
     }
 }
