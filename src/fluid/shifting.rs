@@ -121,6 +121,20 @@ mod tests {
     use crate::neighbours::NeighbourSearch;
     use crate::scene::lattice_points;
 
+    /// The neighbour graph of `x` for `kernel`, and the volumes (dx²) and fluid flags of its
+    /// particles, as `fickian_shift` takes them.
+    fn fluid_at(
+        x: &[SVector<f64, 2>],
+        kernel: &Kernel,
+        dx: f64,
+    ) -> (NeighbourGraph<2>, Vec<f64>, Vec<bool>) {
+        let graph = NeighbourSearch::new(kernel.support_radius())
+            .unwrap()
+            .build(x)
+            .unwrap();
+        (graph, vec![dx * dx; x.len()], vec![true; x.len()])
+    }
+
     /// A lattice with one pair squeezed to 0.3 Δx in its middle: the shift pushes the pair
     /// apart, and Lind et al.'s anti-clumping weight (R = 0.2) pushes it apart harder — the
     /// plain ∇W of the Wendland kernel is small at 0.3 Δx (it vanishes at r → 0).
@@ -134,14 +148,8 @@ mod tests {
         let (a, b) = (5 * 11 + 5, 5 * 11 + 6);
         assert!((x[b][0] - x[a][0] - dx).abs() < 1e-12 && x[b][1] == x[a][1]);
         x[b][0] = x[a][0] + 0.3 * dx;
-        let graph = NeighbourSearch::new(kernel.support_radius())
-            .unwrap()
-            .build(&x)
-            .unwrap();
-        let n = x.len();
-        let volume = vec![dx * dx; n];
-        let fluid = vec![true; n];
-        let moved = vec![SVector::zeros(); n];
+        let (graph, volume, fluid) = fluid_at(&x, &kernel, dx);
+        let moved = vec![SVector::zeros(); x.len()];
         let separation = |r: f64| {
             let s = Shifting {
                 coefficient: 0.2,
@@ -174,13 +182,8 @@ mod tests {
         // A lattice's edge: ∇C ≠ 0 there, so the per-step form moves the edge particles.
         let x: Vec<SVector<f64, 2>> =
             lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [8, 8]);
-        let graph = NeighbourSearch::new(kernel.support_radius())
-            .unwrap()
-            .build(&x)
-            .unwrap();
+        let (graph, volume, fluid) = fluid_at(&x, &kernel, dx);
         let n = x.len();
-        let volume = vec![dx * dx; n];
-        let fluid = vec![true; n];
         let per_step = Shifting {
             cap: 10.0,
             ..Shifting::default()
