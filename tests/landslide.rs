@@ -169,6 +169,11 @@ fn the_example_checks_and_bad_phase_change_tables_are_named() {
             "simulation.end_time",
         ),
         (
+            EXAMPLE.replace("time = 2.5  ", "remaining = \"rubble\"\ntime = 2.5  "),
+            "phase_change.remaining",
+            "expected `wall`",
+        ),
+        (
             {
                 let (a, b) = (
                     EXAMPLE.find("[phase_change]").expect("the table"),
@@ -196,4 +201,72 @@ fn the_example_checks_and_bad_phase_change_tables_are_named() {
             "case {k}: no `{key}` / `{message}` in {err}"
         );
     }
+}
+
+#[test]
+fn with_remaining_solid_the_standing_slope_deforms_with_the_flow_and_mass_is_conserved() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The flow stage cut short (≈ 0.3 s after the phase change), the standing soil a solid
+    // coupled with the fluid (`src/solid/coupled.rs`).
+    let text = EXAMPLE
+        .replace("end_time = 4.0", "end_time = 1.0")
+        .replace("time = 2.5  ", "remaining = \"solid\"\ntime = 1.0  ");
+    let case = dir.path().join("landslide.toml");
+    std::fs::write(&case, text).expect("write the case");
+    let out = dir.path().join("out");
+    let (code, _, err) = ryushi(&[
+        "run",
+        case.to_str().expect("UTF-8"),
+        "--out",
+        out.to_str().expect("UTF-8"),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("phase_change.json")).expect("phase_change.json"),
+    )
+    .expect("JSON");
+    let num = |k: &str| record[k].as_f64().unwrap_or_else(|| panic!("no {k}"));
+    let (solid, converted) = (num("solid_particles"), num("converted"));
+    assert!(converted > 0.0 && converted < solid - 192.0);
+    let solid_mass = num("solid_mass");
+    assert!(relative(num("fluid_mass") + num("wall_mass"), solid_mass) < 1e-12);
+    // The debris' mass in every row of the flow's series.
+    let series = std::fs::read_to_string(out.join("series.csv")).expect("series.csv");
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let c_debris = header
+        .iter()
+        .position(|h| *h == "mass_debris")
+        .expect("mass_debris");
+    let mut rows = 0;
+    for l in lines {
+        let v: f64 = l
+            .split(',')
+            .nth(c_debris)
+            .expect("a value")
+            .parse()
+            .expect("a number");
+        assert!(relative(v, num("fluid_mass")) < 1e-12, "debris {v}");
+        rows += 1;
+    }
+    assert!(rows > 20, "{rows} rows");
+    // The standing soil's surface layer is in the frames as wall particles, and it has moved
+    // since the phase change (it is not frozen): between the first and the last frame of the
+    // flow some wall particle left its place, while the tank's and the bench's stay.
+    let frames = read_pvd(&out.join("landslide_into_reservoir.pvd")).expect("the .pvd");
+    let first = read_vtp(&out.join(&frames[0].1)).expect("the first frame");
+    let last = read_vtp(&out.join(&frames.last().expect("a frame").1)).expect("the last frame");
+    assert_eq!(first.points.len(), last.points.len());
+    let moved = (0..last.points.len())
+        .filter(|&i| !last.is_fluid(i))
+        .map(|i| {
+            let (a, b) = (first.points[i], last.points[i]);
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 1e-4 && moved < 0.5,
+        "the standing soil moved {moved} m"
+    );
 }

@@ -237,6 +237,9 @@ pub struct PhaseChangeSpec {
     pub displacement: Option<f64>,
     /// The solid stage ends at this time at the latest (s).
     pub time: f64,
+    /// Whether the particles that have not failed stay a deforming solid coupled with the
+    /// fluid (`remaining = "solid"`) instead of a wall at rest (`"wall"`, the default).
+    pub coupled: bool,
 }
 
 /// `[solver]`, validated.

@@ -60,6 +60,11 @@ pub struct PhaseChangeTable {
     pub displacement: Option<f64>,
     /// The solid stage ends at this time at the latest (s; default `simulation.end_time`).
     pub time: Option<f64>,
+    /// What the particles that have not failed become: `wall` (the default: a wall at rest,
+    /// the solid frozen as it stands) or `solid` (a TLSPH solid that goes on deforming under
+    /// its weight and the flow's load, coupled two-way with the fluid,
+    /// [`crate::solid::FluidSolids`]).
+    pub remaining: Option<String>,
 }
 
 /// `[[bodies]]`: one rigid body ([`crate::rigid::RigidBody`]), resolved by particles that are

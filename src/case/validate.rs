@@ -934,6 +934,17 @@ fn phase_change_spec(
         time > 0.0 && time <= end_time,
         &format!("a time in (0, simulation.end_time = {end_time}] (s)"),
     );
+    let coupled = match t.remaining.as_deref() {
+        None | Some("wall") => false,
+        Some("solid") => true,
+        Some(other) => {
+            c.push(
+                "phase_change.remaining",
+                format!("`{other}`: expected `wall` (the particles that have not failed become a wall at rest) or `solid` (they stay a solid coupled with the fluid)"),
+            );
+            false
+        }
+    };
     let m = material?;
     let index = match fluid_materials.iter().position(|(n, _)| *n == t.material) {
         Some(k) => k,
@@ -950,6 +961,7 @@ fn phase_change_spec(
         },
         displacement: t.displacement,
         time,
+        coupled,
     })
 }
 

@@ -292,7 +292,7 @@ pub struct StepReport {
 }
 
 /// An ISPH simulation: the particles, the time, and the buffers reused every step.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Isph<const D: usize> {
     /// The particles; for wall particles `velocity` is the prescribed wall velocity.
     pub particles: Particles<D>,

@@ -14,6 +14,7 @@ use crate::io::series::SeriesWriter;
 use crate::io::vtk::{ExtraFields, frame_name, write_pvd, write_vtp_with};
 use crate::rigid::FluidBodies;
 use crate::scene::{ParticleKind, Particles};
+use crate::solid::{FluidSolids, Solid};
 use crate::{Error, Result};
 use nalgebra::{SVector, Vector3};
 use std::path::{Path, PathBuf};
@@ -352,6 +353,9 @@ pub enum Simulation<const D: usize> {
     Fluid(Box<Isph<D>>),
     /// A case with `[[bodies]]`: the fluid and its bodies.
     Bodies(Box<FluidBodies<D>>),
+    /// The fluid stage of a phase change with `remaining = "solid"`: the fluid and the
+    /// deforming solids, coupled two-way.
+    Solids(Box<FluidSolids<D>>),
 }
 
 impl<const D: usize> Simulation<D> {
@@ -361,6 +365,38 @@ impl<const D: usize> Simulation<D> {
     /// ([`Isph::set_open_channel`]: the fluid of the inflow and outflow regions becomes the
     /// inlet and outlet buffers).
     pub fn new(scene: &Scene<D>, options: &IsphOptions<D>, case: &Case) -> Result<Self> {
+        Self::with_solids(scene, options, case, &[])
+    }
+
+    /// [`Simulation::new`] with deformable `solids` coupled to the fluid ([`FluidSolids`];
+    /// none: as [`Simulation::new`]). Solids and rigid bodies together are not supported.
+    pub fn with_solids(
+        scene: &Scene<D>,
+        options: &IsphOptions<D>,
+        case: &Case,
+        solids: &[Solid<D>],
+    ) -> Result<Self> {
+        if !solids.is_empty() {
+            if scene.bodies.is_some() || scene.open.is_some() {
+                return Err(Error::invalid(
+                    format!(
+                        "{}: a phase change with `remaining = \"solid\"` in a case with [[bodies]] or inflow/outflow regions",
+                        case.file.display()
+                    ),
+                    "`remaining = \"wall\"` there (deforming solids are coupled with a fluid of fixed particles and no rigid bodies)",
+                ));
+            }
+            let mut sim = FluidSolids::new(
+                scene.particles.clone(),
+                scene.wall_normal.clone(),
+                scene.kernel,
+                options.clone(),
+                solids.to_vec(),
+                0,
+            )?;
+            make_periodic(&mut sim.fluid, case, &scene.domain)?;
+            return Ok(Simulation::Solids(Box::new(sim)));
+        }
         let mut sim = match &scene.bodies {
             None => {
                 let mut sim = Isph::new(scene.particles.clone(), scene.kernel, options.clone())?;
@@ -388,6 +424,7 @@ impl<const D: usize> Simulation<D> {
         match self {
             Simulation::Fluid(f) => f,
             Simulation::Bodies(b) => &b.fluid,
+            Simulation::Solids(s) => &s.fluid,
         }
     }
 
@@ -396,14 +433,15 @@ impl<const D: usize> Simulation<D> {
         match self {
             Simulation::Fluid(f) => f,
             Simulation::Bodies(b) => &mut b.fluid,
+            Simulation::Solids(s) => &mut s.fluid,
         }
     }
 
     /// The bodies, if any.
     pub fn bodies(&self) -> Option<&FluidBodies<D>> {
         match self {
-            Simulation::Fluid(_) => None,
             Simulation::Bodies(b) => Some(b),
+            Simulation::Fluid(_) | Simulation::Solids(_) => None,
         }
     }
 
@@ -415,6 +453,7 @@ impl<const D: usize> Simulation<D> {
                 let r = b.step()?;
                 Ok((r.fluid, Some(r.bodies.impulse)))
             }
+            Simulation::Solids(s) => Ok((s.step()?, None)),
         }
     }
 }
@@ -450,7 +489,7 @@ fn body_problem<const D: usize>(
 /// Runs `case` (`D` = its dimension) to its end time.
 pub fn run_dim<const D: usize>(case: &Case, opts: &RunOptions) -> Result<RunSummary> {
     let scene = build_scene::<D>(case).map_err(|p| case_error(&case.file, p))?;
-    run_scene(case, scene, opts, None)
+    run_scene(case, scene, opts, None, &[])
 }
 
 /// The fluid stage of a case with a phase change: it starts where the solid stage ended, with
@@ -464,12 +503,14 @@ pub struct FluidStage {
 }
 
 /// Runs `scene` of `case` (its fluid, walls, bodies, open channel) to the case's end time:
-/// the time loop of [`run_dim`]; `stage` for the fluid stage of a phase change.
+/// the time loop of [`run_dim`]; `stage` for the fluid stage of a phase change, with the
+/// `solids` that stay solid in it coupled to the fluid (none: the remaining solid is a wall).
 pub fn run_scene<const D: usize>(
     case: &Case,
     scene: Scene<D>,
     opts: &RunOptions,
     stage: Option<&FluidStage>,
+    solids: &[Solid<D>],
 ) -> Result<RunSummary> {
     let names: Vec<String> = scene
         .bodies
@@ -515,7 +556,7 @@ pub fn run_scene<const D: usize>(
     let domain = scene.domain;
     let kernel = scene.kernel;
     let mut options = scene.options.clone();
-    let mut sim = Simulation::new(&scene, &options, case)?;
+    let mut sim = Simulation::with_solids(&scene, &options, case, solids)?;
     let free_surface = resolve_free_surface(case, sim.fluid());
     if free_surface != options.free_surface {
         // `auto` found a surface: the solver is built again with the treatment on (its
@@ -524,7 +565,7 @@ pub fn run_scene<const D: usize>(
         options.wall_pressure = crate::case::wall_pressure_for(free_surface.is_some());
         options.wall_guard = crate::case::wall_guard_for(free_surface.is_some());
         options.free_surface = free_surface;
-        sim = Simulation::new(&scene, &options, case)?;
+        sim = Simulation::with_solids(&scene, &options, case, solids)?;
     }
     drop(scene);
     if let Some(st) = stage {
@@ -629,6 +670,11 @@ pub fn run_scene<const D: usize>(
         let good = sim.fluid().state();
         let good_viscosity =
             dynamic_viscosity(sim.fluid().viscosity(), &sim.fluid().rest_density());
+        if let Simulation::Solids(s) = &mut sim {
+            // The solid stage's gravity ramp goes on for the solids.
+            let t = s.fluid.time;
+            super::solid::apply_gravity(case, &mut s.solids, t)?;
+        }
         let failure = match sim.step() {
             Ok((r, impulses)) => match wrap_periodic(&mut sim.fluid_mut().particles, case, &domain)
                 .or_else(|| state_problem(&sim.fluid().particles, &domain))

@@ -4,8 +4,10 @@
 //! particle has moved `phase_change.displacement` or until `phase_change.time`; then every
 //! failed particle becomes a fluid particle of `phase_change.material` — keeping its mass,
 //! position and velocity, its pressure from the mean stress — and the rest of each solid a
-//! wall at rest ([`solid_to_fluid`]); the fluid (the case's fluid regions and the failed soil,
-//! of their own densities and rheologies) is then stepped to `simulation.end_time`.
+//! wall at rest ([`solid_to_fluid`]), or with `phase_change.remaining = "solid"` a solid that
+//! goes on deforming, coupled two-way with the fluid ([`crate::solid::FluidSolids`]); the fluid
+//! (the case's fluid regions and the failed soil, of their own densities and rheologies) is
+//! then stepped to `simulation.end_time`.
 //!
 //! Output: the solid stage in `OUT/solid/` (its `.vtp` frames, `.pvd` and `series.csv`), the
 //! fluid stage in `OUT/` as any fluid run (with the columns `converted` and `mass_MATERIAL` in
@@ -43,8 +45,8 @@ pub struct PhaseChangeRecord {
     pub solid_mass: f64,
     /// Σ m of the particles that became fluid (kg).
     pub fluid_mass: f64,
-    /// Σ m of the particles that became walls (kg; their wall particles carry the case's wall
-    /// mass instead).
+    /// Σ m of the particles that did not fail (kg): they became walls (whose particles carry
+    /// the case's wall mass instead) or, with `remaining = "solid"`, stayed a solid.
     pub wall_mass: f64,
 }
 
@@ -115,7 +117,7 @@ pub fn check_summary<const D: usize>(case: &Case) -> Result<String> {
         .to_string();
     let m = &spec.measure;
     out.push_str(&format!(
-        "\nphase change: the solids alone to t = {} s{}; then particles with ε̄ᵖ ≥ {}{} become `{}` fluid, the others walls",
+        "\nphase change: the solids alone to t = {} s{}; then particles with ε̄ᵖ ≥ {}{} become `{}` fluid, the others {}",
         spec.time,
         spec.displacement
             .map(|d| format!(" or until a particle has moved {d} m"))
@@ -124,7 +126,12 @@ pub fn check_summary<const D: usize>(case: &Case) -> Result<String> {
         m.speed_fraction
             .map(|f| format!(" or moving at ≥ {f} of the fastest"))
             .unwrap_or_default(),
-        case.fluid_materials[usize::from(spec.material)].0
+        case.fluid_materials[usize::from(spec.material)].0,
+        if spec.coupled {
+            "a solid coupled with the fluid (remaining = \"solid\")"
+        } else {
+            "walls"
+        }
     ));
     if case.solid_numerics.gravity_ramp > 0.0 {
         out.push_str(&format!(
@@ -171,10 +178,24 @@ pub fn run_phase_change_dim<const D: usize>(case: &Case, opts: &RunOptions) -> R
         .flat_map(|b| b.velocity.iter().take(b.len()).map(|v| v.norm()))
         .fold(0.0, f64::max);
     let measure = spec.measure.measure(fastest);
-    let changed: Vec<PhaseChanged<D>> = bodies
+    let mut changed: Vec<PhaseChanged<D>> = bodies
         .iter()
         .map(|b| solid_to_fluid(b, &measure, spec.material))
         .collect();
+    // With `remaining = "solid"` the particles that have not failed stay a solid (coupled with
+    // the fluid) instead of becoming walls.
+    let remaining: Vec<Solid<D>> = if spec.coupled {
+        let mut kept = Vec::with_capacity(bodies.len());
+        for b in &bodies {
+            let keep: Vec<bool> = (0..b.len()).map(|i| !measure.failed(b, i)).collect();
+            if keep.iter().any(|&k| k) {
+                kept.push(b.retained(&keep)?);
+            }
+        }
+        kept
+    } else {
+        Vec::new()
+    };
     let fluid_mass: f64 = changed
         .iter()
         .map(|c| c.particles.mass[..c.fluid].iter().sum::<f64>())
@@ -208,7 +229,7 @@ pub fn run_phase_change_dim<const D: usize>(case: &Case, opts: &RunOptions) -> R
         source,
     })?;
     super::progress::Progress::new(opts.progress, 0.0, 0, 1.0, 0).line(&format!(
-        "phase change at t = {:.4} s ({}): {} of {} solid particles became `{}` fluid ({:.6e} kg of {:.6e}), the rest walls",
+        "phase change at t = {:.4} s ({}): {} of {} solid particles became `{}` fluid ({:.6e} kg of {:.6e}), the rest {}",
         record.time,
         if record.by_displacement {
             format!("a particle moved {:.3e} m", record.max_displacement)
@@ -219,8 +240,19 @@ pub fn run_phase_change_dim<const D: usize>(case: &Case, opts: &RunOptions) -> R
         record.solid_particles,
         case.fluid_materials[usize::from(spec.material)].0,
         record.fluid_mass,
-        record.solid_mass
+        record.solid_mass,
+        if spec.coupled {
+            "a solid coupled with the fluid"
+        } else {
+            "walls"
+        }
     ));
+    if spec.coupled {
+        for c in &mut changed {
+            let keep: Vec<bool> = (0..c.particles.len()).map(|i| i < c.fluid).collect();
+            c.particles.retain(&keep);
+        }
+    }
     let extras: Vec<ExtraParticles<'_, D>> = case
         .solids
         .iter()
@@ -235,7 +267,7 @@ pub fn run_phase_change_dim<const D: usize>(case: &Case, opts: &RunOptions) -> R
         start_time: stage.time,
         converted: record.converted,
     };
-    let mut summary = run_scene(case, scene, opts, Some(&fluid))?;
+    let mut summary = run_scene(case, scene, opts, Some(&fluid), &remaining)?;
     summary.steps += stage.steps;
     summary.wall_s += stage.wall_s;
     Ok(summary)

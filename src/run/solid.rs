@@ -274,7 +274,11 @@ pub fn max_displacement<const D: usize>(bodies: &[Solid<D>]) -> f64 {
 
 /// Gravity on the bodies at time `t`: the case's, ramped on over `solid.gravity_ramp` with
 /// ½(1 − cos πt/T) ([`crate::solid::boundary::smooth_ramp`]).
-fn apply_gravity<const D: usize>(case: &Case, bodies: &mut [Solid<D>], t: f64) -> Result<()> {
+pub(crate) fn apply_gravity<const D: usize>(
+    case: &Case,
+    bodies: &mut [Solid<D>],
+    t: f64,
+) -> Result<()> {
     let ramp = case.solid_numerics.gravity_ramp;
     let factor = if ramp > 0.0 {
         crate::solid::boundary::smooth_ramp(t / ramp)

@@ -118,6 +118,9 @@ pub struct Solid<const D: usize> {
     loads: Vec<SurfaceLoad<D>>,
     /// Mirror particles, numbered after the real ones in the reference.
     ghosts: Vec<Mirror>,
+    /// External force on each real particle (N; empty for none), e.g. the pressure and viscous
+    /// force of a fluid around the body ([`super::FluidSolids`]).
+    external: Vec<SVector<f64, D>>,
     time: f64,
     steps: usize,
     dt: f64,
@@ -171,6 +174,7 @@ impl<const D: usize> Solid<D> {
             platens: Vec::new(),
             loads: Vec::new(),
             ghosts: Vec::new(),
+            external: Vec::new(),
             time: 0.0,
             steps: 0,
             dt,
@@ -223,10 +227,15 @@ impl<const D: usize> Solid<D> {
         self.dt
     }
 
+    /// The stable time step CFL · h / c_p of the explicit scheme (Ganzenmüller 2015 §4), the
+    /// largest [`Self::set_dt`] accepts.
+    pub fn stable_dt(&self) -> f64 {
+        self.options.cfl * self.reference.kernel.h() / self.material.elastic().p_wave_speed()
+    }
+
     /// Sets a smaller time step than the stable one (e.g. to check convergence in Δt).
     pub fn set_dt(&mut self, dt: f64) -> Result<()> {
-        let stable =
-            self.options.cfl * self.reference.kernel.h() / self.material.elastic().p_wave_speed();
+        let stable = self.stable_dt();
         if !(dt.is_finite() && dt > 0.0 && dt <= stable * (1.0 + 1e-12)) {
             return Err(Error::invalid(
                 format!("solid time step {dt}"),
@@ -557,6 +566,88 @@ impl<const D: usize> Solid<D> {
         self.platens.get(k).map(|p| p.reaction)
     }
 
+    /// Sets the external force on each real particle, applied from the next step on until set
+    /// again (an empty list removes it): f_i enters the momentum balance
+    /// m_i dv_i/dt = f_i^int + f_i + m_i g beside the internal forces.
+    pub fn set_external_force(&mut self, force: Vec<SVector<f64, D>>) -> Result<()> {
+        if !force.is_empty() && force.len() != self.len() {
+            return Err(Error::invalid(
+                format!(
+                    "{} external forces for {} solid particles",
+                    force.len(),
+                    self.len()
+                ),
+                "one force per particle (or none)",
+            ));
+        }
+        if let Some(i) = force.iter().position(|f| f.iter().any(|c| !c.is_finite())) {
+            return Err(Error::NonFinite {
+                quantity: "external force on a solid particle",
+                particle: i,
+            });
+        }
+        self.external = force;
+        Ok(())
+    }
+
+    /// The body made of the particles with `keep[i]` only, as they are now: their reference
+    /// positions (the reference neighbours, kernel sums and corrections rebuilt without the
+    /// others, so that where particles were taken away the kept ones have a free surface),
+    /// current positions, velocities, material histories and clamps, and the same time, step
+    /// and Δt. Used after a phase change ([`super::phase_change`]): the particles that became
+    /// fluid leave the body, the rest goes on deforming. Frictionless and bonded platens are
+    /// carried over; a body with symmetry platens (mirror particles) or surface loads is
+    /// refused.
+    pub fn retained(&self, keep: &[bool]) -> Result<Solid<D>> {
+        let n = self.len();
+        if keep.len() != n {
+            return Err(Error::invalid(
+                format!("{} flags for {n} solid particles", keep.len()),
+                "one flag per particle",
+            ));
+        }
+        if !(self.loads.is_empty() && self.ghosts.is_empty()) {
+            return Err(Error::invalid(
+                "a solid with symmetry platens or surface loads to split",
+                "a solid held by clamps, frictionless or bonded platens",
+            ));
+        }
+        let kept: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
+        let mut new_index = vec![usize::MAX; n];
+        for (k, &i) in kept.iter().enumerate() {
+            new_index[i] = k;
+        }
+        let reference = kept.iter().map(|&i| self.reference.position[i]).collect();
+        let mut body = Solid::new(reference, self.spacing, self.material, self.options)?;
+        for (k, &i) in kept.iter().enumerate() {
+            body.position[k] = self.position[i];
+            body.velocity[k] = self.velocity[i];
+            body.deformation[k] = self.deformation[i];
+            body.cauchy[k] = self.cauchy[i];
+            body.state[k] = self.state[i];
+            body.clamped[k] = self.clamped[i];
+        }
+        // The platens as they are now (a bonded one keeps the kept particles it holds).
+        body.platens = self
+            .platens
+            .iter()
+            .map(|ps| PlatenState {
+                platen: ps.platen.clone(),
+                bonded: ps
+                    .bonded
+                    .iter()
+                    .filter(|&&i| keep[i])
+                    .map(|&i| new_index[i])
+                    .collect(),
+                reaction: ps.reaction,
+            })
+            .collect();
+        body.time = self.time;
+        body.steps = self.steps;
+        body.dt = self.dt.min(body.stable_dt());
+        Ok(body)
+    }
+
     /// Adds a surface pressure.
     pub fn add_surface_load(&mut self, load: SurfaceLoad<D>) -> Result<()> {
         let n = load.particles.len();
@@ -721,6 +812,9 @@ impl<const D: usize> Solid<D> {
                 };
                 force[i] -= area_vector * p;
             }
+        }
+        for (f, e) in force.iter_mut().zip(&self.external) {
+            *f += e;
         }
         let gravity = self.options.gravity;
         let mass = &self.mass;

@@ -12,9 +12,11 @@
 //! | [`boundary`] | clamps, rigid platens (frictionless contact or bonded) with reactions, surface pressures |
 //! | [`body`] | the body ([`Solid`]) and its explicit step with Δt = CFL · h / c_p |
 //! | [`phase_change`] | failed solid particles into fluid particles, the rest into walls (NOTES §5.4) |
+//! | [`coupled`] | solids in an ISPH fluid: their surface layers moving walls of the fluid, the fluid force on them, sub-stepped |
 
 pub mod body;
 pub mod boundary;
+pub mod coupled;
 pub mod deformation;
 pub mod forces;
 pub mod material;
@@ -23,6 +25,7 @@ pub mod reference;
 
 pub use body::{Solid, SolidOptions};
 pub use boundary::{Platen, PlatenContact, SurfaceLoad, face_particles, smooth_ramp};
+pub use coupled::FluidSolids;
 pub use deformation::material_gradient;
 pub use material::{DpMatching, Elastic, J2, MaterialState, MohrCoulomb, SolidMaterial, YieldMode};
 pub use phase_change::{FailureMeasure, PhaseChanged, solid_to_fluid};
