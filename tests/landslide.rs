@@ -14,14 +14,9 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-#[test]
-fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    // The flow stage cut short (≈ 0.9 s after the phase change): the debris is in the water.
-    let text = EXAMPLE
-        .replace("end_time = 4.0", "end_time = 1.6")
-        .replace("time = 2.5  ", "time = 1.5  ");
-    assert_ne!(text, EXAMPLE, "the example's end_time line");
+/// Runs the case `text` in `dir` (output in `dir/out`) and returns the output folder and its
+/// `phase_change.json`.
+fn run_example(dir: &tempfile::TempDir, text: &str) -> (std::path::PathBuf, serde_json::Value) {
     let case = dir.path().join("landslide.toml");
     std::fs::write(&case, text).expect("write the case");
     let out = dir.path().join("out");
@@ -33,11 +28,22 @@ fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() 
         "--quiet",
     ]);
     assert_eq!(code, 0, "{err}");
-
-    let record: serde_json::Value = serde_json::from_str(
+    let record = serde_json::from_str(
         &std::fs::read_to_string(out.join("phase_change.json")).expect("phase_change.json"),
     )
     .expect("JSON");
+    (out, record)
+}
+
+#[test]
+fn the_slope_fails_changes_phase_and_flows_into_the_reservoir_conserving_mass() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The flow stage cut short (≈ 0.9 s after the phase change): the debris is in the water.
+    let text = EXAMPLE
+        .replace("end_time = 4.0", "end_time = 1.6")
+        .replace("time = 2.5  ", "time = 1.5  ");
+    assert_ne!(text, EXAMPLE, "the example's end_time line");
+    let (out, record) = run_example(&dir, &text);
     let num = |k: &str| record[k].as_f64().unwrap_or_else(|| panic!("no {k}"));
     // It failed (a particle moved 0.05 H) before gravity was fully on (1 s).
     assert_eq!(record["by_displacement"], serde_json::Value::Bool(true));
@@ -211,21 +217,7 @@ fn with_remaining_solid_the_standing_slope_deforms_with_the_flow_and_mass_is_con
     let text = EXAMPLE
         .replace("end_time = 4.0", "end_time = 1.0")
         .replace("time = 2.5  ", "remaining = \"solid\"\ntime = 1.0  ");
-    let case = dir.path().join("landslide.toml");
-    std::fs::write(&case, text).expect("write the case");
-    let out = dir.path().join("out");
-    let (code, _, err) = ryushi(&[
-        "run",
-        case.to_str().expect("UTF-8"),
-        "--out",
-        out.to_str().expect("UTF-8"),
-        "--quiet",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let record: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("phase_change.json")).expect("phase_change.json"),
-    )
-    .expect("JSON");
+    let (out, record) = run_example(&dir, &text);
     let num = |k: &str| record[k].as_f64().unwrap_or_else(|| panic!("no {k}"));
     let (solid, converted) = (num("solid_particles"), num("converted"));
     assert!(converted > 0.0 && converted < solid - 192.0);

@@ -10,14 +10,12 @@
 
 use nalgebra::{SVector, Vector2};
 use ryushi::boundary::box_walls;
-use ryushi::fluid::{FreeSurface, IsphOptions, PositionUpdate, Shifting, WallPressure};
 use ryushi::kernel::{Kernel, KernelKind};
-use ryushi::linalg::KrylovOptions;
-use ryushi::operators::{GradientModel, LaplacianModel};
 use ryushi::scene::{ParticleKind, Particles, lattice_points};
 use ryushi::solid::{
     Elastic, FluidSolids, Platen, PlatenContact, Solid, SolidGradient, SolidMaterial, SolidOptions,
 };
+use ryushi::validate::rigid_fluid::tank_options;
 
 const G: f64 = 9.81;
 const RHO_W: f64 = 1000.0;
@@ -100,26 +98,7 @@ fn tank(solid: Solid<2>) -> FluidSolids<2> {
         particles.push(w.position, ParticleKind::Wall, DX * DX, RHO_W);
         normals.push(w.normal);
     }
-    let options = IsphOptions {
-        density: RHO_W,
-        viscosity: 1e-6,
-        gravity: SVector::from([0.0, -G]),
-        alpha: 0.01,
-        gradient: GradientModel::Corrected,
-        laplacian: LaplacianModel::SecondOrder,
-        krylov: KrylovOptions {
-            relative_tolerance: 1e-6,
-            max_iterations: 5000,
-            ..KrylovOptions::default()
-        },
-        shifting: Some(Shifting::default()),
-        cfl: 0.2,
-        free_surface: Some(FreeSurface::kernel_sum(0.95)),
-        position_update: PositionUpdate::Projected,
-        wall_pressure: WallPressure::Pairwise,
-        max_dt: 0.2 * DX / (G * (HS + HW)).sqrt(),
-        ..IsphOptions::default()
-    };
+    let options = tank_options(DX, HS + HW);
     FluidSolids::new(particles, normals, kernel, options, vec![solid], 0).unwrap()
 }
 

@@ -19,6 +19,34 @@ use serde::Serialize;
 const RHO_WATER: f64 = 1000.0;
 const G: f64 = 9.81;
 
+/// The ISPH settings of a water tank at spacing `dx` with water `depth` deep (2D): the
+/// 2nd-order Laplacian and corrected gradient, a free surface by kernel sum, shifting, the
+/// projected position update and pairwise wall pressure, and the time step capped at the CFL
+/// limit of the shallow-water wave speed sqrt(g d) (the flow starts at rest, where the gravity
+/// limit alone — 6.9 ms at Δx = 5 mm — breaks the surface up).
+pub fn tank_options(dx: f64, depth: f64) -> IsphOptions<2> {
+    IsphOptions {
+        density: RHO_WATER,
+        viscosity: 1e-6,
+        gravity: SVector::from([0.0, -G]),
+        alpha: 0.01,
+        gradient: GradientModel::Corrected,
+        laplacian: LaplacianModel::SecondOrder,
+        krylov: KrylovOptions {
+            relative_tolerance: 1e-6,
+            max_iterations: 5000,
+            ..KrylovOptions::default()
+        },
+        shifting: Some(Shifting::default()),
+        cfl: 0.2,
+        free_surface: Some(FreeSurface::kernel_sum(0.95)),
+        position_update: PositionUpdate::Projected,
+        wall_pressure: WallPressure::Pairwise,
+        max_dt: 0.2 * dx / (G * depth).sqrt(),
+        ..IsphOptions::default()
+    }
+}
+
 /// A water tank [0, W] × [0, H] (open top) filled to `depth`, with `bodies` carved out of the
 /// water (fluid particles inside a body or within 0.75 Δx of a body particle are removed),
 /// coupled as [`FluidBodies`] with the added-mass estimates ρ_w `volumes`; the floor and side
@@ -56,28 +84,7 @@ pub fn tank_with_bodies(
         particles.push(w.position, ParticleKind::Wall, dx * dx, RHO_WATER);
         normals.push(w.normal);
     }
-    let options = IsphOptions {
-        density: RHO_WATER,
-        viscosity: 1e-6,
-        gravity: SVector::from([0.0, -G]),
-        alpha: 0.01,
-        gradient: GradientModel::Corrected,
-        laplacian: LaplacianModel::SecondOrder,
-        krylov: KrylovOptions {
-            relative_tolerance: 1e-6,
-            max_iterations: 5000,
-            ..KrylovOptions::default()
-        },
-        shifting: Some(Shifting::default()),
-        cfl: 0.2,
-        free_surface: Some(FreeSurface::kernel_sum(0.95)),
-        position_update: PositionUpdate::Projected,
-        wall_pressure: WallPressure::Pairwise,
-        // The CFL limit of the shallow-water wave speed sqrt(g d): the flow starts at rest,
-        // where the gravity limit alone (6.9 ms at Δx = 5 mm) breaks the surface up.
-        max_dt: 0.2 * dx / (G * depth).sqrt(),
-        ..IsphOptions::default()
-    };
+    let options = tank_options(dx, depth);
     // The added-mass estimate: the water mass of the whole body's volume (a circle's added
     // mass is exactly ρ_w V; other bluff bodies' are of that order).
     let added: Vec<f64> = volumes.iter().map(|v| v * RHO_WATER).collect();
