@@ -256,8 +256,12 @@ impl RowAccumulator {
     }
 }
 
-/// Prolongator entries below this fraction of their row's largest are dropped.
-const TRUNCATION: f64 = 0.3;
+/// Prolongator entries below this fraction of their row's largest are dropped. At 0.3 the
+/// smoothed prolongator lost most of its smoothing next to the free surface's Dirichlet rows:
+/// the dam break of `examples/dam_break_dualsphysics.toml` (CFL 0.4) took 12.5 BiCGSTAB
+/// iterations per step, 7.2 at 0.05 (7.4 at 0.1, 11.2 at 0.2), and its pressure solve 35–45 %
+/// less time; the cavity's 8.7 stayed 8.5, and the cylinder channel at D/Δx = 8 ran 20 % faster.
+const TRUNCATION: f64 = 0.05;
 
 /// Power iterations for the spectral-radius estimate of D⁻¹A.
 const POWER_ITERATIONS: usize = 15;
