@@ -353,8 +353,11 @@ impl<const D: usize> FluidBodies<D> {
         self.previous = before
             .iter()
             .zip(&self.bodies.bodies)
-            .zip(&bodies.impulse)
-            .map(|(((v, w), b), j)| (v + lower::<D>(j) / b.mass, *w))
+            .zip(bodies.impulse.iter().zip(&bodies.angular_impulse))
+            .map(|(((v, w), b), (j, l))| {
+                let dw = b.inverse_inertia() * l;
+                (v + lower::<D>(j) / b.mass, w + dw)
+            })
             .collect();
         // Place the body particles for the next fluid step.
         for (b, m) in self.map.iter().enumerate() {

@@ -90,6 +90,9 @@ pub struct RigidReport {
     pub substeps: usize,
     /// Contact impulse on each body over the step (N s; per metre in 2D).
     pub impulse: Vec<SVector<f64, 3>>,
+    /// Angular contact impulse on each body over the step about its centre of mass, in world
+    /// axes (N m s; per metre in 2D, where only its z component is non-zero).
+    pub angular_impulse: Vec<SVector<f64, 3>>,
 }
 
 /// Rigid bodies, wall planes and contact laws.
@@ -272,6 +275,7 @@ impl<const D: usize> RigidSystem<D> {
         let h = dt / n_sub as f64;
         let mut report = RigidReport {
             impulse: vec![SVector::zeros(); self.bodies.len()],
+            angular_impulse: vec![SVector::zeros(); self.bodies.len()],
             substeps: n_sub,
             ..Default::default()
         };
@@ -310,7 +314,10 @@ impl<const D: usize> RigidSystem<D> {
                     angular_velocity: b.angular_velocity,
                 })
                 .collect();
-            let before: Vec<Vector3<f64>> = cb.iter().map(|c| c.velocity).collect();
+            let before: Vec<(Vector3<f64>, Vector3<f64>)> = cb
+                .iter()
+                .map(|c| (c.velocity, c.angular_velocity))
+                .collect();
             // Approach speeds of the order of what gravity adds in a sub-step are resting
             // contact (restitution 0), or a body at rest would chatter.
             let mut eti = self.eti;
@@ -333,13 +340,14 @@ impl<const D: usize> RigidSystem<D> {
             report.eti.converged = true;
             for (k, (b, c)) in self.bodies.iter_mut().zip(&cb).enumerate() {
                 if b.is_free() {
-                    report.impulse[k] += (c.velocity - before[k]) * b.mass;
-                    b.velocity = lower(&c.velocity);
                     let mut w = c.angular_velocity;
                     if D == 2 {
                         w[0] = 0.0;
                         w[1] = 0.0;
                     }
+                    report.impulse[k] += (c.velocity - before[k].0) * b.mass;
+                    report.angular_impulse[k] += b.world_inertia() * (w - before[k].1);
+                    b.velocity = lower(&c.velocity);
                     b.angular_velocity = w;
                 }
             }
