@@ -1,7 +1,9 @@
 //! Dry rigid-body contact benchmarks at a coarse resolution (issue 7): each against its
 //! analytic answer.
 
-use ryushi::validate::rigid::{DryConfig, restitution, slopes, stack, two_point};
+use nalgebra::{SVector, Vector3};
+use ryushi::rigid::{ContactTable, Plane, RigidSystem, Shape};
+use ryushi::validate::rigid::{DryConfig, free_body, restitution, slopes, stack, two_point};
 
 fn coarse() -> DryConfig {
     DryConfig {
@@ -56,9 +58,6 @@ fn stack_of_five_boxes_stays_at_rest() {
 /// step's angular acceleration out with it (`rigid/coupled.rs`), as it does the linear share.
 #[test]
 fn contact_angular_impulse_is_the_moment_of_the_contact_impulse() {
-    use nalgebra::{SVector, Vector3};
-    use ryushi::rigid::{ContactTable, Plane, RigidSystem, Shape};
-    use ryushi::validate::rigid::free_body;
     let (radius, dx, mu) = (0.05, 0.01, 0.3);
     let mut disc = free_body(
         &Shape::Ball { radius },
