@@ -366,6 +366,10 @@ struct DambreakArgs {
     /// Threshold of the detection (default 0.95 for kernel_sum, 1.5 for position_divergence).
     #[arg(long)]
     threshold: Option<f64>,
+    /// Surface scan of Marrone et al. (2010) on top of the detection: also a surface particle
+    /// where the region just beyond it along its outward normal is empty (on/off).
+    #[arg(long, default_value = "off")]
+    scan: String,
     /// Simulated time (s): through the impact on the far wall and the overturning wave.
     #[arg(long, default_value_t = 1.5)]
     end_time: f64,
@@ -1702,6 +1706,11 @@ fn validate_dambreak(args: DambreakArgs) -> Result<(), Failure> {
                 "kernel_sum or position_divergence",
             ));
         }
+    };
+    cfg.free_surface.scan = match args.scan.as_str() {
+        "on" => true,
+        "off" => false,
+        other => return Err(bad_input(format!("--scan {other}"), "on or off")),
     };
     if !(args.end_time.is_finite() && args.end_time > 0.0) {
         return Err(bad_input(

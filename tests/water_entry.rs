@@ -29,3 +29,25 @@ fn cylinder_enters_the_water_and_is_slowed() {
         "sinking at {speed} m/s, free fall would be {free_fall} m/s"
     );
 }
+
+/// At D/Δx = 25 the water closing over the top of the falling cylinder (t ≈ 0.144 s) once left a
+/// few particles pressed on its top with a full kernel sum (the body's particles filling their
+/// support): they lost their free-surface rows, the pocket's pressure rose to 19 MPa in two
+/// steps and kicked the body down at 1.7 m/s, faster than free fall from its release. With
+/// Marrone et al.'s surface scan in the tank's options the body never outruns free fall
+/// (v ≤ g t: the water only resists a body that starts at rest above it). About 80 s on 2 cores.
+#[test]
+#[ignore = "about 80 s: cargo test --release -- --ignored"]
+fn cylinder_closed_over_by_the_water_is_never_faster_than_free_fall() {
+    let run = falling_body("cylinder", 25, 0.17, None, &mut |_| {}).unwrap();
+    assert!(run.stopped.is_none(), "stopped: {:?}", run.stopped);
+    for w in run.samples.windows(2) {
+        let ((t0, _, y0, _), (t1, _, y1, _)) = (w[0], w[1]);
+        let speed = (y0 - y1) / (t1 - t0);
+        assert!(
+            speed <= 9.81 * t1,
+            "sinking at {speed} m/s at t = {t1} s, faster than free fall ({} m/s)",
+            9.81 * t1
+        );
+    }
+}

@@ -1,7 +1,8 @@
 //! `bodies.csv`: the state of every rigid body after every step of a run with `[[bodies]]` —
 //! time, step, body index and name, centre of mass, orientation (the angle about z in 2D, in
 //! (−π, π], counter-clockwise positive; the unit quaternion w, x, y, z in 3D), velocity, angular velocity, the fluid force and torque
-//! of the step (about the centre of mass) and the contact impulse of the step.
+//! of the step (about the centre of mass) and the contact impulse of the step, linear and
+//! angular (about the centre of mass, world axes).
 
 use super::series::format_value;
 use crate::rigid::RigidSystem;
@@ -36,6 +37,11 @@ pub fn body_columns(dim: usize) -> Vec<String> {
         c.extend(axes.iter().map(|a| format!("torque_{a}")));
     }
     c.extend(axes.iter().map(|a| format!("j{a}")));
+    if dim == 2 {
+        c.push("angular_j".into());
+    } else {
+        c.extend(axes.iter().map(|a| format!("angular_j_{a}")));
+    }
     c
 }
 
@@ -73,18 +79,19 @@ impl BodiesWriter {
     }
 
     /// Appends one row per body of `system` at `time` and `step`: `forces` the fluid force and
-    /// torque on each body over the step, `impulses` its contact impulse over the step (zero
-    /// for the initial state).
+    /// torque on each body over the step, `impulses` its contact impulses over the step, linear
+    /// and angular ([`crate::rigid::RigidReport::impulse`] and `angular_impulse`; zero for the
+    /// initial state).
     pub fn rows<const D: usize>(
         &mut self,
         time: f64,
         step: usize,
         system: &RigidSystem<D>,
         forces: &[(SVector<f64, D>, Vector3<f64>)],
-        impulses: &[Vector3<f64>],
+        impulses: (&[Vector3<f64>], &[Vector3<f64>]),
     ) -> Result<()> {
         for (k, b) in system.bodies.iter().enumerate() {
-            let mut numbers = Vec::with_capacity(4 * D + 6);
+            let mut numbers = Vec::with_capacity(4 * D + 9);
             numbers.extend(b.position.iter());
             if D == 2 {
                 // The rotation about z, wrapped to (−π, π].
@@ -110,8 +117,14 @@ impl BodiesWriter {
             } else {
                 numbers.extend(t.iter());
             }
-            let j = impulses.get(k).copied().unwrap_or_default();
+            let j = impulses.0.get(k).copied().unwrap_or_default();
             numbers.extend(j.iter().take(D));
+            let l = impulses.1.get(k).copied().unwrap_or_default();
+            if D == 2 {
+                numbers.push(l[2]);
+            } else {
+                numbers.extend(l.iter());
+            }
             let mut line: Vec<String> = [time, step as f64, k as f64]
                 .into_iter()
                 .map(format_value)

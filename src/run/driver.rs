@@ -346,6 +346,10 @@ fn wrap_periodic<const D: usize>(
     None
 }
 
+/// The contact impulses of each body over a step: linear (N s) and angular about its centre of
+/// mass in world axes (N m s; [`crate::rigid::RigidReport`]).
+pub type BodyImpulses = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
 /// The solver of a run: ISPH alone, or ISPH with rigid bodies.
 #[derive(Debug)]
 pub enum Simulation<const D: usize> {
@@ -445,13 +449,13 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// One step; with bodies also the contact impulse of each body over it.
-    pub fn step(&mut self) -> Result<(StepReport, Option<Vec<Vector3<f64>>>)> {
+    /// One step; with bodies also the contact impulses of each body over it, linear and angular.
+    pub fn step(&mut self) -> Result<(StepReport, Option<BodyImpulses>)> {
         match self {
             Simulation::Fluid(f) => Ok((f.step()?, None)),
             Simulation::Bodies(b) => {
                 let r = b.step()?;
-                Ok((r.fluid, Some(r.bodies.impulse)))
+                Ok((r.fluid, Some((r.bodies.impulse, r.bodies.angular_impulse))))
             }
             Simulation::Solids(s) => Ok((s.step()?, None)),
         }
@@ -635,7 +639,13 @@ pub fn run_scene<const D: usize>(
             if let Some(b) = sim.bodies() {
                 let mut w = BodiesWriter::create(&dir.join("bodies.csv"), D, names.clone())?;
                 let zero = vec![Vector3::zeros(); names.len()];
-                w.rows(b.fluid.time, b.fluid.steps, &b.bodies, &b.forces, &zero)?;
+                w.rows(
+                    b.fluid.time,
+                    b.fluid.steps,
+                    &b.bodies,
+                    &b.forces,
+                    (&zero, &zero),
+                )?;
                 body_csv = Some(w);
             }
             out.frame(sim.fluid())?;
@@ -686,7 +696,7 @@ pub fn run_scene<const D: usize>(
                     phases.add(&r.phases);
                     series.row(&series_row(case, sim.fluid(), &r, stage))?;
                     if let (Some(w), Some(b), Some(j)) = (&mut body_csv, sim.bodies(), &impulses) {
-                        w.rows(r.time, r.step, &b.bodies, &b.forces, j)?;
+                        w.rows(r.time, r.step, &b.bodies, &b.forces, (&j.0, &j.1))?;
                     }
                     let due = sim.fluid().time >= next_output * (1.0 - 1e-12);
                     if due {

@@ -20,7 +20,11 @@ const RHO_WATER: f64 = 1000.0;
 const G: f64 = 9.81;
 
 /// The ISPH settings of a water tank at spacing `dx` with water `depth` deep (2D): the
-/// 2nd-order Laplacian and corrected gradient, a free surface by kernel sum, shifting, the
+/// 2nd-order Laplacian and corrected gradient, a free surface by kernel sum with Marrone et
+/// al.'s (2010) scan ([`FreeSurface::scan`]: without it a few particles of the jet closing over
+/// a falling cylinder, pressed against its top, reached a full kernel sum with the body's
+/// particles and lost their Dirichlet rows; the pocket's pressure, 1.4 then 19 MPa in two
+/// steps, kicked the body down at D/Δx = 25), shifting, the
 /// projected position update and pairwise wall pressure, and the time step capped at the CFL
 /// limit of the shallow-water wave speed sqrt(g d) (the flow starts at rest, where the gravity
 /// limit alone — 6.9 ms at Δx = 5 mm — breaks the surface up).
@@ -39,7 +43,10 @@ pub fn tank_options(dx: f64, depth: f64) -> IsphOptions<2> {
         },
         shifting: Some(Shifting::default()),
         cfl: 0.2,
-        free_surface: Some(FreeSurface::kernel_sum(0.95)),
+        free_surface: Some(FreeSurface {
+            scan: true,
+            ..FreeSurface::kernel_sum(0.95)
+        }),
         position_update: PositionUpdate::Projected,
         wall_pressure: WallPressure::Pairwise,
         max_dt: 0.2 * dx / (G * depth).sqrt(),
