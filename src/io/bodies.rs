@@ -149,13 +149,15 @@ mod tests {
     #[test]
     fn the_2d_and_3d_headers_have_one_column_per_component() {
         let c2 = body_columns(2);
-        assert_eq!(c2.len(), 4 + 2 + 1 + 2 + 1 + 2 + 1 + 2);
+        assert_eq!(c2.len(), 4 + 2 + 1 + 2 + 1 + 2 + 1 + 2 + 1);
+        assert_eq!(c2.last().map(String::as_str), Some("angular_j"));
         assert_eq!(
             &c2[..7],
             &["time", "step", "body", "name", "x", "y", "angle"]
         );
         let c3 = body_columns(3);
-        assert_eq!(c3.len(), 4 + 3 + 4 + 3 + 3 + 3 + 3 + 3);
+        assert_eq!(c3.len(), 4 + 3 + 4 + 3 + 3 + 3 + 3 + 3 + 3);
         assert!(c3.contains(&"qw".to_string()) && c3.contains(&"torque_z".to_string()));
+        assert_eq!(c3.last().map(String::as_str), Some("angular_j_z"));
     }
 }
