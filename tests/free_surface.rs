@@ -147,6 +147,43 @@ fn the_scan_finds_a_column_squeezed_against_a_wall() {
     );
 }
 
+/// A fluid particle with no fluid neighbour is a droplet, and a free-surface particle, also where
+/// wall particles fill its whole support (a hole one spacing wide in a wall block, its kernel sum
+/// a full one, its surface normal zero so the scan does not see it either). As an inside particle
+/// it was a one-particle all-Neumann block of the PPE with the walls around it, whose pressure
+/// the null-space shift set; with its Dirichlet row it keeps the surface value through a step.
+#[test]
+fn a_particle_alone_in_a_hole_in_a_wall_is_a_free_surface_particle() {
+    let dx = 0.01;
+    let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2).unwrap();
+    let mut particles = Particles::<2>::new();
+    let hole = SVector::from([3.5 * dx, 3.5 * dx]);
+    particles.push(hole, ParticleKind::Fluid, dx * dx, 1000.0);
+    for x in lattice_points::<2>(SVector::from([0.5 * dx, 0.5 * dx]), dx, [7, 7]) {
+        if (x - hole).norm() > 0.1 * dx {
+            particles.push(x, ParticleKind::Wall, dx * dx, 1000.0);
+        }
+    }
+    let mut surface = FreeSurface::kernel_sum(0.95);
+    surface.scan = true;
+    let options = IsphOptions {
+        gravity: SVector::from([0.0, -9.81]),
+        free_surface: Some(surface),
+        max_dt: 1e-3,
+        ..IsphOptions::default()
+    };
+    let mut sim = Isph::new(particles, kernel, options).unwrap();
+    assert!(sim.free_surface()[0], "the particle in the hole is inside");
+    sim.step().unwrap();
+    assert!(sim.free_surface()[0]);
+    // The surface value is at most the hydrostatic pressure of half a spacing, ρ g Δx/2.
+    let p = sim.particles.pressure[0];
+    assert!(
+        p.abs() <= 1000.0 * 9.81 * 0.5 * dx * (1.0 + 1e-9),
+        "pressure {p} Pa in the hole"
+    );
+}
+
 /// The top of a collapsing dam-break column (20 particles across, to t = 0.07 s) falls as one
 /// with the last-gradient completion of the surface band (`BandCompletion::LastGradient`): in
 /// the middle column the top four particles keep their spacing and move at one speed, as the

@@ -97,7 +97,13 @@ impl FreeSurface {
 }
 
 /// The free-surface flag of every particle (walls never): `kernel_sum[i]` = Σ_j V_j W_ij at the
-/// predicted positions, the divergence of position from `graph` and `volume`.
+/// predicted positions, the divergence of position from `graph` and `volume`. A fluid particle
+/// with no fluid neighbour is a droplet and always a surface particle, whatever the criterion
+/// says: in a concave corner of a wall or body the wall particles fill its support, and as an
+/// inside particle its PPE row and those of the walls around it (which extrapolate its pressure
+/// alone) formed an all-Neumann block of one particle whose pressure was set by the null-space
+/// shift — 2.7 MPa in a step on a particle caught in the notch of the falling L at D/Δx = 20,
+/// which threw the body off the floor.
 pub(crate) fn detect_surface<const D: usize>(
     fs: &FreeSurface,
     graph: &NeighbourGraph<D>,
@@ -118,7 +124,8 @@ pub(crate) fn detect_surface<const D: usize>(
                     position_divergence(graph, kernel, volume, i) < threshold
                 }
             };
-            flagged || (fs.scan && scan_region_is_empty(graph, kernel, volume, i))
+            let droplet = !graph.neighbours_of(i).iter().any(|&j| is_fluid[j as usize]);
+            flagged || droplet || (fs.scan && scan_region_is_empty(graph, kernel, volume, i))
         })
         .collect()
 }
