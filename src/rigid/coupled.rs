@@ -74,6 +74,12 @@ pub struct FluidBodies<const D: usize> {
     domain: Option<(SVector<f64, D>, SVector<f64, D>)>,
     /// Fluid particles removed so far for leaving the domain.
     pub removed: usize,
+    /// A free body faster than this (its centre's speed, or its angular speed times its
+    /// largest particle radius) has run away: the step fails with an error naming the body
+    /// (see [`FluidBodies::new`] for the default; infinite turns the check off).
+    pub runaway_speed: f64,
+    /// Each body's largest distance from its centre of mass to one of its particles.
+    radius: Vec<f64>,
 }
 
 /// What one coupled step did.
@@ -94,6 +100,15 @@ impl<const D: usize> FluidBodies<D> {
     /// The bodies' contact film is set to Δx unless already set (see the module notes).
     /// `added_mass[b]` is the added-mass estimate of body b (0 for none; the displaced fluid
     /// mass is a good one for bluff bodies).
+    ///
+    /// The runaway speed ([`FluidBodies::runaway_speed`]) is set to ten times
+    /// sqrt(2 |g| L) + u₀, with L the diagonal of the box holding every particle and u₀ the
+    /// fastest initial particle or body point: the speed of a fall through the whole scene on
+    /// top of the fastest initial motion. Neither gravity nor the flow a body sits in can drive
+    /// it past that (a hundred times the kinetic energy); a pressure blow-up does within a few
+    /// steps, and without the check the CFL step then collapses and the run crawls (an L-shape
+    /// thrown off the floor at 1 km/s at Δt ≈ 3·10⁻⁷ s). With neither gravity nor initial
+    /// motion the check is off (infinite).
     pub fn new(
         mut particles: Particles<D>,
         wall_normals: Vec<SVector<f64, D>>,
@@ -137,6 +152,17 @@ impl<const D: usize> FluidBodies<D> {
             }
             map.push(m);
         }
+        let radius: Vec<f64> = bodies
+            .bodies
+            .iter()
+            .map(|b| {
+                b.particles
+                    .iter()
+                    .map(|q| q.offset.norm())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let runaway_speed = runaway_speed(&particles, &bodies, &radius, options.gravity.norm());
         let mut fluid = Isph::new(particles, kernel, options)?;
         fluid.set_wall_normals(normals)?;
         let previous = bodies
@@ -166,7 +192,36 @@ impl<const D: usize> FluidBodies<D> {
             forces: vec![(SVector::zeros(), Vector3::zeros()); n],
             domain: None,
             removed: 0,
+            runaway_speed,
+            radius,
         })
+    }
+
+    /// An error when a free body is faster than [`FluidBodies::runaway_speed`] after a step of
+    /// `dt`, naming the body, its speeds and position, the step and the time.
+    fn check_runaway(&self, dt: f64) -> Result<()> {
+        for (b, body) in self.bodies.bodies.iter().enumerate() {
+            let v = body.velocity.norm();
+            let rim = body.angular_velocity.norm() * self.radius[b];
+            let fast = v.is_nan() || rim.is_nan() || v.max(rim) > self.runaway_speed;
+            if body.is_free() && fast {
+                return Err(Error::StepFailed {
+                    step: self.fluid.steps,
+                    time: self.fluid.time,
+                    message: format!(
+                        "body {b} has run away (a blow-up of the pressure around it): its \
+                         centre moves at {v:.3e} m/s and its rim at {rim:.3e} m/s, above the \
+                         runaway speed {:.3e} m/s (ten times a fall through the whole scene \
+                         plus the fastest initial motion); centre at x = {:?}, time step \
+                         {:.3e} s",
+                        self.runaway_speed,
+                        body.position.as_slice(),
+                        dt,
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Sets the domain box [lo, hi] (use ±∞ for an unbounded side, e.g. an open top). Fluid
@@ -350,6 +405,7 @@ impl<const D: usize> FluidBodies<D> {
             .map(|b| (b.velocity, b.angular_velocity))
             .collect();
         let bodies = self.bodies.advance(dt, &effective)?;
+        self.check_runaway(dt)?;
         self.previous = before
             .iter()
             .zip(&self.bodies.bodies)
@@ -376,6 +432,40 @@ impl<const D: usize> FluidBodies<D> {
             removed,
         })
     }
+}
+
+/// The default runaway speed of [`FluidBodies::new`]: 10 (sqrt(2 |g| L) + u₀), L the diagonal
+/// of the box around all particles and body particles, u₀ the fastest initial particle or body
+/// point (body `b`'s rim at `radius[b]`); infinite when that is zero.
+fn runaway_speed<const D: usize>(
+    particles: &Particles<D>,
+    bodies: &RigidSystem<D>,
+    radius: &[f64],
+    gravity: f64,
+) -> f64 {
+    let mut lo = SVector::<f64, D>::repeat(f64::INFINITY);
+    let mut hi = SVector::<f64, D>::repeat(f64::NEG_INFINITY);
+    let mut u0 = 0.0f64;
+    for (x, u) in particles.position.iter().zip(&particles.velocity) {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+        u0 = u0.max(u.norm());
+    }
+    for (b, body) in bodies.bodies.iter().enumerate() {
+        for a in 0..body.particles.len() {
+            let x = body.particle_position(a);
+            lo = lo.inf(&x);
+            hi = hi.sup(&x);
+        }
+        u0 = u0.max(body.velocity.norm() + body.angular_velocity.norm() * radius[b]);
+    }
+    let extent = if lo[0] <= hi[0] {
+        (hi - lo).norm()
+    } else {
+        0.0
+    };
+    let speed = 10.0 * ((2.0 * gravity * extent).sqrt() + u0);
+    if speed > 0.0 { speed } else { f64::INFINITY }
 }
 
 /// Number of rotational degrees of freedom in D dimensions (1 in 2D, 3 in 3D).
