@@ -124,8 +124,10 @@ pub(crate) fn detect_surface<const D: usize>(
                     position_divergence(graph, kernel, volume, i) < threshold
                 }
             };
-            let droplet = !graph.neighbours_of(i).iter().any(|&j| is_fluid[j as usize]);
-            flagged || droplet || (fs.scan && scan_region_is_empty(graph, kernel, volume, i))
+            // A droplet (no fluid neighbour) is always on the surface; the test and the scan
+            // run only for particles the criterion left inside.
+            let droplet = || !graph.neighbours_of(i).iter().any(|&j| is_fluid[j as usize]);
+            flagged || droplet() || (fs.scan && scan_region_is_empty(graph, kernel, volume, i))
         })
         .collect()
 }

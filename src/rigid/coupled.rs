@@ -101,8 +101,8 @@ impl<const D: usize> FluidBodies<D> {
     /// `added_mass[b]` is the added-mass estimate of body b (0 for none; the displaced fluid
     /// mass is a good one for bluff bodies).
     ///
-    /// The runaway speed ([`FluidBodies::runaway_speed`]) is set to ten times
-    /// sqrt(2 |g| L) + u₀, with L the diagonal of the box holding every particle and u₀ the
+    /// The runaway speed ([`FluidBodies::runaway_speed`]) is set to
+    /// 10 (sqrt(2 |g| L) + u₀), with L the diagonal of the box holding every particle and u₀ the
     /// fastest initial particle or body point: the speed of a fall through the whole scene on
     /// top of the fastest initial motion. Neither gravity nor the flow a body sits in can drive
     /// it past that (a hundred times the kinetic energy); a pressure blow-up does within a few
