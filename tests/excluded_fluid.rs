@@ -2,20 +2,12 @@
 //! over a side wall would otherwise fall forever and shrink the CFL time step. The removal must
 //! keep the bodies' particles attached to their bodies and the run going.
 
+mod common;
+
+use common::tank_with_square;
 use nalgebra::SVector;
 use ryushi::rigid::FluidBodies;
 use ryushi::scene::{NO_BODY, ParticleKind};
-use ryushi::validate::rigid_fluid::{body, falling_shape, falling_tank};
-
-/// The validation's tank (0.3 m × 0.25 m, 0.15 m of water) at Δx = 5 mm with a neutrally
-/// buoyant square (D = 50 mm) at rest in the middle of the water.
-fn tank_with_square() -> FluidBodies<2> {
-    let dx = 0.005;
-    let shape = falling_shape("square").unwrap();
-    let props = shape.mass_properties(1000.0);
-    let b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
-    falling_tank(b, props.mass / 1000.0, dx).unwrap()
-}
 
 #[test]
 fn fluid_outside_the_tank_is_removed_and_bodies_keep_their_particles() {

@@ -3,19 +3,10 @@
 //! body's speed and the run crawls on for many minutes (an L-shape thrown off the floor at
 //! 1 km/s stepped at 3·10⁻⁷ s).
 
-use nalgebra::{SVector, Vector3};
-use ryushi::rigid::FluidBodies;
-use ryushi::validate::rigid_fluid::{body, falling_shape, falling_tank};
+mod common;
 
-/// The validation's tank (0.3 m × 0.25 m, 0.15 m of water) at Δx = 5 mm with a neutrally
-/// buoyant square (D = 50 mm) at rest in the middle of the water.
-fn tank_with_square() -> FluidBodies<2> {
-    let dx = 0.005;
-    let shape = falling_shape("square").unwrap();
-    let props = shape.mass_properties(1000.0);
-    let b = body(&shape, 1000.0, dx, SVector::from([0.15, 0.075])).unwrap();
-    falling_tank(b, props.mass / 1000.0, dx).unwrap()
-}
+use common::tank_with_square;
+use nalgebra::{SVector, Vector3};
 
 #[test]
 fn the_runaway_speed_is_ten_falls_through_the_scene() {

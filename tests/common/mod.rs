@@ -1,8 +1,10 @@
-//! Helpers shared by the integration tests that drive the `ryushi` binary.
+//! Helpers shared by the integration tests: driving the `ryushi` binary, reading its series,
+//! and the scenes several tests start from.
 
 use std::process::Command;
 
 /// Runs the `ryushi` binary with `args`: (exit code, stdout, stderr).
+#[allow(dead_code)] // the tests that start from a scene of their own do not run the binary
 pub fn ryushi(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_ryushi"))
         .args(args)
@@ -27,4 +29,16 @@ pub fn series_column(series: &str, name: &str) -> Vec<f64> {
     lines
         .map(|l| l.split(',').nth(k).expect("value").parse().expect("number"))
         .collect()
+}
+
+/// The falling-body validation's tank (0.3 m × 0.25 m, 0.15 m of water) at Δx = 5 mm with a
+/// neutrally buoyant square (D = 50 mm) at rest in the middle of the water.
+#[allow(dead_code)] // only the coupled-body tests start from it
+pub fn tank_with_square() -> ryushi::rigid::FluidBodies<2> {
+    use ryushi::validate::rigid_fluid::{body, falling_shape, falling_tank};
+    let dx = 0.005;
+    let shape = falling_shape("square").unwrap();
+    let props = shape.mass_properties(1000.0);
+    let b = body(&shape, 1000.0, dx, nalgebra::SVector::from([0.15, 0.075])).unwrap();
+    falling_tank(b, props.mass / 1000.0, dx).unwrap()
 }
