@@ -84,6 +84,14 @@ impl<const D: usize> RigidBody<D> {
         }
     }
 
+    /// The largest distance from its centre of mass to one of its particles (m).
+    pub fn particle_radius(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| p.offset.norm())
+            .fold(0.0, f64::max)
+    }
+
     /// Whether forces and contacts move it.
     pub fn is_free(&self) -> bool {
         matches!(self.motion, Motion::Free)

@@ -152,16 +152,7 @@ impl<const D: usize> FluidBodies<D> {
             }
             map.push(m);
         }
-        let radius: Vec<f64> = bodies
-            .bodies
-            .iter()
-            .map(|b| {
-                b.particles
-                    .iter()
-                    .map(|q| q.offset.norm())
-                    .fold(0.0, f64::max)
-            })
-            .collect();
+        let radius: Vec<f64> = bodies.bodies.iter().map(|b| b.particle_radius()).collect();
         let runaway_speed = runaway_speed(&particles, &bodies, &radius, options.gravity.norm());
         let mut fluid = Isph::new(particles, kernel, options)?;
         fluid.set_wall_normals(normals)?;

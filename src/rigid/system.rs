@@ -188,14 +188,7 @@ impl<const D: usize> RigidSystem<D> {
         let reach: Vec<f64> = self
             .bodies
             .iter()
-            .map(|b| {
-                b.particles
-                    .iter()
-                    .map(|p| p.offset.norm())
-                    .fold(0.0, f64::max)
-                    + dx
-                    + self.film
-            })
+            .map(|b| b.particle_radius() + dx + self.film)
             .collect();
         for ai in 0..self.bodies.len() {
             for bi in ai + 1..self.bodies.len() {
