@@ -566,7 +566,11 @@ impl<const D: usize> Isph<D> {
     /// the others) in the last step, by action and reaction from the symmetric SPH pair forces
     /// (NOTES §4.3): f_a = Σ_i [V_i V_a (p_i + p_a) ∇_i W_ia − m_i ν c_ia (ũ_a − u_i)], the
     /// pressure part the momentum-conserving pair form (Monaghan 1992, Eq. 3.3, with ρ = ρ₀)
-    /// with the PPE's wall pressure p_a, the viscous part minus the viscous acceleration the
+    /// with the wall pressure the corrector gave the pair — the PPE's p_a, or with
+    /// [`WallPressure::Pairwise`] the pressure p_a⁽ⁱ⁾ that fluid particle i itself extrapolates
+    /// to a (so the body takes the push of the Neumann condition that stopped i at it: with the
+    /// PPE's mean instead the pairs' difference, ∝ Δx²/Δt, was lost, and a cylinder falling into
+    /// water at D/Δx = 20 sank 5 % faster at half the time step) —, the viscous part minus the viscous acceleration the
     /// pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
     /// al. wall velocity, or with wall distances the pairwise extrapolation of
     /// [`Isph::set_wall_distances`], and ν the pair's viscosity at the wall). Summed over a body it is the fluid force whose integral over a
@@ -782,47 +786,73 @@ impl<const D: usize> Isph<D> {
         // approach to a wall the Neumann condition stops in one step), the several-density
         // scaling and the band's hydrostatic completion: the corrector's, and the predictor's
         // ∇pⁿ (`IsphOptions::predictor_pressure`).
+        // Each fluid particle's mean normal and velocity of its rigid-body neighbours (see
+        // `mean_body_normal`), for the pairwise wall pressure.
+        let pairwise = opts.wall_pressure == WallPressure::Pairwise;
+        let body_normals: Vec<Option<(SVector<f64, D>, SVector<f64, D>)>> = if pairwise {
+            let wn = &self.wall_normal;
+            (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    is_fluid[i]
+                        .then(|| mean_body_normal(graph, kernel, &p.body, wn, &p.velocity, i))
+                        .flatten()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        // The pressure p_j⁽ⁱ⁾ that fluid particle i sees at its wall neighbour j (with a normal)
+        // at displacement d = x_j − x_i: its own pressure carried to the wall particle along
+        // the normal with the projection's Neumann condition (see WallPressure); along the
+        // wall the hydrostatic variation ρ₀ g·d_t (without it a fluid particle beside a
+        // vertical wall saw its own pressure at every height there and sank along the wall).
+        // On a body: one normal for all of i's body neighbours (see `mean_body_normal`).
+        let wall_pair_pressure = |i: usize,
+                                  j: usize,
+                                  d: &SVector<f64, D>,
+                                  pressure: &[f64],
+                                  approach_u: &[SVector<f64, D>]|
+         -> f64 {
+            let (nj, uj) = match body_normals[i] {
+                Some(nu) if p.body[j] != NO_BODY => nu,
+                _ => (self.wall_normal[j], p.velocity[j]),
+            };
+            let dn = d.dot(&nj);
+            // Farther from the wall surface than the contact distance: air between, no
+            // support from j.
+            let apart = opts.wall_contact.is_some_and(|c| {
+                let wd = self.wall_distance[j];
+                wd > 0.0 && dn.abs() - wd > c * volume[i].powf(1.0 / D as f64)
+            });
+            if apart {
+                pressure[i]
+            } else {
+                let approach = (approach_u[i] - uj).dot(&nj);
+                pressure[i]
+                    + rest[i] / dt * approach * dn
+                    + rest[i] * opts.gravity.dot(&(d - nj * dn))
+            }
+        };
+        // Whether fluid particle i sees wall neighbour j through the pairwise wall pressure.
+        let pairwise_pair = |i: usize, j: usize| {
+            pairwise && !is_fluid[j] && self.wall_normal[j].norm_squared() > 0.0 && is_fluid[i]
+        };
+        // ∇p of a pressure field with the pairwise wall pressure (`approach_u`: the velocity whose
+        // approach to a wall the Neumann condition stops in one step), the several-density
+        // scaling and the band's hydrostatic completion: the corrector's, and the predictor's
+        // ∇pⁿ (`IsphOptions::predictor_pressure`).
         let pressure_gradient = |pressure: &[f64], approach_u: &[SVector<f64, D>]| {
-            let grad_p = if opts.wall_pressure == WallPressure::Pairwise {
-                // p_w seen from fluid particle i: its own pressure carried to the wall particle
-                // along the normal with the projection's Neumann condition (see WallPressure).
-                let wn = &self.wall_normal;
+            let grad_p = if pairwise {
                 graph.par_map_rows(&ops.gradient.weights, |i, nb, w| {
                     let disp = graph.displacements_of(i);
-                    let body_normal = is_fluid[i]
-                        .then(|| mean_body_normal(graph, kernel, &p.body, wn, &p.velocity, i))
-                        .flatten();
                     nb.iter()
                         .zip(w)
                         .zip(disp)
                         .fold(SVector::zeros(), |acc, ((&j, g), d)| {
                             let j = j as usize;
-                            let pj = if !is_fluid[j] && wn[j].norm_squared() > 0.0 && is_fluid[i] {
-                                // Along the normal the projection's Neumann condition; along the
-                                // wall the hydrostatic variation ρ₀ g·d_t (without it a fluid
-                                // particle beside a vertical wall saw its own pressure at every
-                                // height there and sank along the wall).
-                                // On a body: one normal for all of i's body neighbours (see
-                                // `mean_body_normal`).
-                                let (nj, uj) = match body_normal {
-                                    Some(nu) if p.body[j] != NO_BODY => nu,
-                                    _ => (wn[j], p.velocity[j]),
-                                };
-                                let dn = d.dot(&nj);
-                                // Farther from the wall surface than the contact distance:
-                                // air between, no support from j.
-                                let apart = opts.wall_contact.is_some_and(|c| {
-                                    let wd = self.wall_distance[j];
-                                    wd > 0.0 && dn.abs() - wd > c * volume[i].powf(1.0 / D as f64)
-                                });
-                                if apart {
-                                    pressure[i]
-                                } else {
-                                    let approach = (approach_u[i] - uj).dot(&nj);
-                                    pressure[i]
-                                        + rest[i] / dt * approach * dn
-                                        + rest[i] * opts.gravity.dot(&(d - nj * dn))
-                                }
+                            let pj = if pairwise_pair(i, j) {
+                                wall_pair_pressure(i, j, d, pressure, approach_u)
                             } else {
                                 pressure[j]
                             };
@@ -1320,6 +1350,15 @@ impl<const D: usize> Isph<D> {
                 &u_visc,
                 &nu_at_wall,
                 (&self.wall_distance, &self.wall_normal, kernel.h()),
+                // With the pairwise wall pressure, the pressure each fluid neighbour i
+                // extrapolated to body particle a.
+                |i, a, d| {
+                    if pairwise_pair(i, a) {
+                        wall_pair_pressure(i, a, d, &pressure, &u_star)
+                    } else {
+                        pressure[a]
+                    }
+                },
             );
         }
         let fallbacks = ops.laplacian.fallbacks().max(ops.gradient.fallbacks());
@@ -1641,6 +1680,7 @@ fn body_forces<const D: usize>(
     u_visc: &[SVector<f64, D>],
     viscosity: &[f64],
     (wall_distance, wall_normal, h): (&[f64], &[SVector<f64, D>], f64),
+    seen: impl Fn(usize, usize, &SVector<f64, D>) -> f64 + Sync,
 ) -> Vec<SVector<f64, D>> {
     (0..p.len())
         .into_par_iter()
@@ -1648,8 +1688,15 @@ fn body_forces<const D: usize>(
             if is_fluid[a] || p.body[a] == NO_BODY {
                 return SVector::zeros();
             }
-            let mut f =
-                added_mass::pressure_pair_force(graph, kernel, is_fluid, volume, pressure, a);
+            let mut f = added_mass::pressure_pair_force_seen(
+                graph,
+                kernel,
+                is_fluid,
+                volume,
+                pressure,
+                a,
+                |i, d| seen(i, a, d),
+            );
             for (&i, d) in graph.neighbours_of(a).iter().zip(graph.displacements_of(a)) {
                 let i = i as usize;
                 if !is_fluid[i] {

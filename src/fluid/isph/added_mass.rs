@@ -137,13 +137,31 @@ pub(super) fn pressure_pair_force<const D: usize>(
     pressure: &[f64],
     a: usize,
 ) -> SVector<f64, D> {
+    pressure_pair_force_seen(graph, kernel, is_fluid, volume, pressure, a, |_, _| {
+        pressure[a]
+    })
+}
+
+/// As [`pressure_pair_force`], with the wall particle's pressure as each fluid neighbour i
+/// sees it, `seen(i, x_a − x_i)` in place of p_a: f_a = Σ_i V_i V_a (p_i + p_a⁽ⁱ⁾) ∇_i W_ia.
+/// With the pairwise wall pressure of the corrector ([`super::WallPressure::Pairwise`]) the
+/// body then takes the pressure each fluid particle's own Neumann condition put on it.
+pub(super) fn pressure_pair_force_seen<const D: usize>(
+    graph: &NeighbourGraph<D>,
+    kernel: &Kernel,
+    is_fluid: &[bool],
+    volume: &[f64],
+    pressure: &[f64],
+    a: usize,
+    seen: impl Fn(usize, &SVector<f64, D>) -> f64,
+) -> SVector<f64, D> {
     let mut f = SVector::<f64, D>::zeros();
     for (&i, d) in graph.neighbours_of(a).iter().zip(graph.displacements_of(a)) {
         let i = i as usize;
         // d = x_i − x_a; ∇_i W_ia = W'(r) (x_i − x_a)/r.
         let r = d.norm();
         if is_fluid[i] && r > 0.0 {
-            f += kernel.gradient(d, r) * (volume[i] * volume[a] * (pressure[i] + pressure[a]));
+            f += kernel.gradient(d, r) * (volume[i] * volume[a] * (pressure[i] + seen(i, &-d)));
         }
     }
     f
