@@ -1688,7 +1688,7 @@ fn body_forces<const D: usize>(
             if is_fluid[a] || p.body[a] == NO_BODY {
                 return SVector::zeros();
             }
-            let mut f = added_mass::pressure_pair_force_seen(
+            let mut f = added_mass::pressure_pair_force(
                 graph,
                 kernel,
                 is_fluid,

@@ -10,7 +10,10 @@
 //! the step's matrix A. The force on a body's particle a is the pair sum
 //! f_a = Σ_i V_i V_a (p_i + p_a) ∇_i W_ia, so its change is the same sum over δp. The body's
 //! predicted positions also enter ρ* (the α term of the right-hand side); with α = 0.01 that
-//! part is two orders smaller and is left out.
+//! part is two orders smaller and is left out. With the pairwise wall pressure the body's force
+//! also sees U_w directly, through each fluid neighbour's extrapolation
+//! p_i + (ρ₀/Δt)((u*_i − Ū_i)·n̄_i)((x_a − x_i)·n̄_i) (`Isph::body_particle_forces`); that term is
+//! left out too (with it the falling cylinder's trajectory at D/Δx = 10 did not change).
 //!
 //! For a rigid velocity field δU (a unit translation or rotation of one body) the change of the
 //! body's force and torque is −C δU with C ∝ 1/Δt, and M_a = C Δt is the body's added-mass
@@ -118,7 +121,7 @@ impl<const D: usize> Isph<D> {
                 if is_fluid[a] || p.body[a] == NO_BODY {
                     SVector::zeros()
                 } else {
-                    pressure_pair_force(graph, kernel, &is_fluid, &volume, &dp, a)
+                    pressure_pair_force(graph, kernel, &is_fluid, &volume, &dp, a, |_, _| dp[a])
                 }
             })
             .collect())
@@ -126,27 +129,13 @@ impl<const D: usize> Isph<D> {
 }
 
 /// The pressure part of the fluid's pair force on wall particle `a`,
-/// f_a = Σ_i V_i V_a (p_i + p_a) ∇_i W_ia over its fluid neighbours i (the force the
+/// f_a = Σ_i V_i V_a (p_i + p_a⁽ⁱ⁾) ∇_i W_ia over its fluid neighbours i (the force the
 /// symmetric pressure term of the momentum equation puts on the wall particle, so that the
-/// fluid's and the body's momenta balance).
+/// fluid's and the body's momenta balance), with p_a⁽ⁱ⁾ = `seen(i, x_a − x_i)` the wall
+/// particle's pressure as fluid neighbour i sees it: p_a itself, or with the pairwise wall
+/// pressure of the corrector ([`super::WallPressure::Pairwise`]) the pressure that i's own
+/// Neumann condition put on it.
 pub(super) fn pressure_pair_force<const D: usize>(
-    graph: &NeighbourGraph<D>,
-    kernel: &Kernel,
-    is_fluid: &[bool],
-    volume: &[f64],
-    pressure: &[f64],
-    a: usize,
-) -> SVector<f64, D> {
-    pressure_pair_force_seen(graph, kernel, is_fluid, volume, pressure, a, |_, _| {
-        pressure[a]
-    })
-}
-
-/// As [`pressure_pair_force`], with the wall particle's pressure as each fluid neighbour i
-/// sees it, `seen(i, x_a − x_i)` in place of p_a: f_a = Σ_i V_i V_a (p_i + p_a⁽ⁱ⁾) ∇_i W_ia.
-/// With the pairwise wall pressure of the corrector ([`super::WallPressure::Pairwise`]) the
-/// body then takes the pressure each fluid particle's own Neumann condition put on it.
-pub(super) fn pressure_pair_force_seen<const D: usize>(
     graph: &NeighbourGraph<D>,
     kernel: &Kernel,
     is_fluid: &[bool],
