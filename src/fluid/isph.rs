@@ -570,8 +570,8 @@ impl<const D: usize> Isph<D> {
     /// [`WallPressure::Pairwise`] the pressure p_a⁽ⁱ⁾ that fluid particle i itself extrapolates
     /// to a (so the body takes the push of the Neumann condition that stopped i at it: with the
     /// PPE's mean instead the pairs' difference, ∝ Δx²/Δt, was lost, and a cylinder falling into
-    /// water at D/Δx = 20 sank 5 % faster at half the time step) —, the viscous part minus the viscous acceleration the
-    /// pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
+    /// water at D/Δx = 20 sank 5 % faster at half the time step) —, the viscous part minus the
+    /// viscous acceleration the pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
     /// al. wall velocity, or with wall distances the pairwise extrapolation of
     /// [`Isph::set_wall_distances`], and ν the pair's viscosity at the wall). Summed over a body it is the fluid force whose integral over a
     /// submerged body at rest is the buoyancy ρ₀ g V: the body–body pairs that would complete
@@ -782,26 +782,24 @@ impl<const D: usize> Isph<D> {
                 _ => opts.gravity * rest[i],
             })
             .collect();
-        // ∇p of a pressure field with the pairwise wall pressure (`approach_u`: the velocity whose
-        // approach to a wall the Neumann condition stops in one step), the several-density
-        // scaling and the band's hydrostatic completion: the corrector's, and the predictor's
-        // ∇pⁿ (`IsphOptions::predictor_pressure`).
         // Each fluid particle's mean normal and velocity of its rigid-body neighbours (see
         // `mean_body_normal`), for the pairwise wall pressure.
         let pairwise = opts.wall_pressure == WallPressure::Pairwise;
-        let body_normals: Vec<Option<(SVector<f64, D>, SVector<f64, D>)>> = if pairwise {
-            let wn = &self.wall_normal;
-            (0..n)
-                .into_par_iter()
-                .map(|i| {
-                    is_fluid[i]
-                        .then(|| mean_body_normal(graph, kernel, &p.body, wn, &p.velocity, i))
-                        .flatten()
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let has_bodies = p.body.iter().any(|&b| b != NO_BODY);
+        let body_normals: Vec<Option<(SVector<f64, D>, SVector<f64, D>)>> =
+            if pairwise && has_bodies {
+                let wn = &self.wall_normal;
+                (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        is_fluid[i]
+                            .then(|| mean_body_normal(graph, kernel, &p.body, wn, &p.velocity, i))
+                            .flatten()
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
         // The pressure p_j⁽ⁱ⁾ that fluid particle i sees at its wall neighbour j (with a normal)
         // at displacement d = x_j − x_i: its own pressure carried to the wall particle along
         // the normal with the projection's Neumann condition (see WallPressure); along the
@@ -814,8 +812,8 @@ impl<const D: usize> Isph<D> {
                                   pressure: &[f64],
                                   approach_u: &[SVector<f64, D>]|
          -> f64 {
-            let (nj, uj) = match body_normals[i] {
-                Some(nu) if p.body[j] != NO_BODY => nu,
+            let (nj, uj) = match body_normals.get(i) {
+                Some(&Some(nu)) if p.body[j] != NO_BODY => nu,
                 _ => (self.wall_normal[j], p.velocity[j]),
             };
             let dn = d.dot(&nj);
