@@ -353,6 +353,10 @@ struct RigidArgs {
     /// Simulated time of the floating box (s).
     #[arg(long, default_value_t = 3.0)]
     floating_time: f64,
+    /// Instead of running the falling bodies, score and plot the trajectories in these
+    /// falling_NAME.csv files from earlier runs (e.g. one resolution per process), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    falling_from: Vec<PathBuf>,
 }
 
 #[derive(Args)]
@@ -1638,6 +1642,7 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
         falling_resolutions: args.falling_resolutions,
         falling_time: args.falling_time,
         floating_time: args.floating_time,
+        falling_from: args.falling_from,
         ..RigidConfig::default()
     };
     create_out_dir(&args.out)?;

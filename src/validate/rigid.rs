@@ -299,6 +299,10 @@ pub struct RigidConfig {
     pub falling_resolutions: Vec<usize>,
     /// Simulated time of the falling bodies (s).
     pub falling_time: f64,
+    /// Trajectory files (`falling_NAME.csv`, as [`run_rigid`] writes them) to score and plot
+    /// together instead of running the falling bodies: a resolution study whose runs were made
+    /// one per process or machine. Empty: run them.
+    pub falling_from: Vec<std::path::PathBuf>,
 }
 
 impl Default for RigidConfig {
@@ -311,6 +315,7 @@ impl Default for RigidConfig {
             floating_time: 3.0,
             falling_resolutions: vec![20, 25, 50],
             falling_time: 1.0,
+            falling_from: Vec::new(),
         }
     }
 }
@@ -379,6 +384,17 @@ pub fn run_rigid(
         Vec::new()
     };
     let mut trajectories = Vec::new();
+    let known = ["falling_cylinder", "falling_square", "falling_l_shape"];
+    for path in &cfg.falling_from {
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        if !known.contains(&stem) {
+            return Err(Error::invalid(
+                format!("--falling-from {}", path.display()),
+                "a trajectory file named falling_cylinder.csv, falling_square.csv or \
+                 falling_l_shape.csv",
+            ));
+        }
+    }
     if cfg.fluid && wanted("floating") {
         results.push(floating_box(
             cfg.floating_resolution,
@@ -393,9 +409,24 @@ pub fn run_rigid(
                 continue;
             }
             let mut runs = Vec::new();
-            for &res in &cfg.falling_resolutions {
-                runs.push(falling_body(name, res, cfg.falling_time, Some(out), log)?);
-                // After each resolution, so that a long study stopped early keeps what it ran.
+            if cfg.falling_from.is_empty() {
+                for &res in &cfg.falling_resolutions {
+                    runs.push(falling_body(name, res, cfg.falling_time, Some(out), log)?);
+                    // After each resolution, so that a long study stopped early keeps what it ran.
+                    write_trajectories(&runs, out, &full)?;
+                }
+            } else {
+                runs = loaded_trajectories(&cfg.falling_from, name)?;
+                if runs.is_empty() {
+                    continue;
+                }
+                log(&format!(
+                    "{full}: read D/Δx = {} from --falling-from",
+                    runs.iter()
+                        .map(|r| r.resolution.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
                 write_trajectories(&runs, out, &full)?;
             }
             let fine = runs.last().expect("at least one resolution");
@@ -414,8 +445,11 @@ pub fn run_rigid(
                     .push((format!("D/dx={} final x (m)", r.resolution), e.1));
                 res.details
                     .push((format!("D/dx={} final angle (rad)", r.resolution), e.3));
-                res.details
-                    .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
+                // Not known for a trajectory read from a file.
+                if r.wall_s.is_finite() {
+                    res.details
+                        .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
+                }
                 res.details.push((
                     format!("D/dx={} fluid particles removed", r.resolution),
                     r.removed as f64,
@@ -456,6 +490,82 @@ fn write_trajectories(
     }
     let path = out.join(format!("{name}.csv"));
     std::fs::write(&path, text).map_err(|source| Error::Io { path, source })
+}
+
+/// The trajectories of falling body `name` (cylinder, square, l_shape) in those of `files`
+/// named `falling_NAME.csv` (columns resolution, t, x, y, angle, as [`write_trajectories`]
+/// writes them), one per resolution, coarsest first. Particle and step counts and wall times
+/// are not in the file (0 and NaN); a resolution found twice is an error.
+fn loaded_trajectories(
+    files: &[std::path::PathBuf],
+    name: &str,
+) -> Result<Vec<super::rigid_fluid::Trajectory>> {
+    use super::reference::Table;
+    let stem = format!("falling_{name}");
+    let mut by_resolution: std::collections::BTreeMap<usize, (String, Vec<Sample>)> =
+        std::collections::BTreeMap::new();
+    for path in files {
+        if path.file_stem().and_then(|s| s.to_str()) != Some(stem.as_str()) {
+            continue;
+        }
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let table = Table::parse(&text, &origin)?;
+        let columns = ["resolution", "t", "x", "y", "angle"];
+        let cols: Vec<Vec<f64>> = columns
+            .iter()
+            .map(|c| {
+                table.column(c).ok_or_else(|| {
+                    Error::invalid(
+                        format!("{origin}: column `{c}`"),
+                        "the columns resolution, t, x, y, angle",
+                    )
+                })
+            })
+            .collect::<Result<_>>()?;
+        let mut here: std::collections::BTreeMap<usize, Vec<Sample>> = Default::default();
+        let [res, t, x, y, angle] = &cols[..] else {
+            unreachable!("five columns asked for")
+        };
+        for (k, &r) in res.iter().enumerate() {
+            if !(r >= 1.0 && r.fract() == 0.0) {
+                return Err(Error::invalid(
+                    format!("{origin}: data row {}: resolution {r}", k + 1),
+                    "a whole number of particles across the body",
+                ));
+            }
+            here.entry(r as usize)
+                .or_default()
+                .push((t[k], x[k], y[k], angle[k]));
+        }
+        for (res, samples) in here {
+            if let Some((first, _)) = by_resolution.get(&res) {
+                return Err(Error::invalid(
+                    format!("{origin}: D/Δx = {res}, also in {first}"),
+                    "each resolution in one file only",
+                ));
+            }
+            by_resolution.insert(res, (origin.clone(), samples));
+        }
+    }
+    Ok(by_resolution
+        .into_iter()
+        .map(
+            |(resolution, (_, samples))| super::rigid_fluid::Trajectory {
+                name: name.to_string(),
+                resolution,
+                samples,
+                particles: 0,
+                steps: 0,
+                removed: 0,
+                stopped: None,
+                wall_s: f64::NAN,
+            },
+        )
+        .collect())
 }
 
 /// One trajectory sample (t, x, y, θ).
@@ -501,4 +611,63 @@ fn plot_trajectories(
         1500,
         500,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::rigid_fluid::Trajectory;
+
+    fn fall(resolution: usize, lag: f64) -> Trajectory {
+        // A body falling 0.1 m at 0.1 m/s, `lag` metres behind.
+        let samples = (0..=100)
+            .map(|k| {
+                let t = 0.01 * k as f64;
+                (t, 0.15, 0.2 - 0.1 * t + if k > 0 { lag } else { 0.0 }, 0.0)
+            })
+            .collect();
+        Trajectory {
+            name: "square".into(),
+            resolution,
+            samples,
+            particles: 0,
+            steps: 0,
+            removed: 0,
+            stopped: None,
+            wall_s: f64::NAN,
+        }
+    }
+
+    #[test]
+    fn trajectories_read_back_from_separate_files_give_the_spread_of_their_offset() {
+        let dir = std::env::temp_dir().join(format!("ryushi_falling_from_{}", std::process::id()));
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        // Written in separate runs: the finest alone, the two coarser together.
+        write_trajectories(&[fall(50, 0.0)], &a, "falling_square").unwrap();
+        write_trajectories(&[fall(20, 0.002), fall(25, 0.001)], &b, "falling_square").unwrap();
+        let files = vec![a.join("falling_square.csv"), b.join("falling_square.csv")];
+        let runs = loaded_trajectories(&files, "square").unwrap();
+        assert_eq!(
+            runs.iter().map(|r| r.resolution).collect::<Vec<_>>(),
+            [20, 25, 50]
+        );
+        assert_eq!(runs[2].samples.len(), 101);
+        // Offsets of 2 and 1 mm over a fall of 0.1 m: 2 % and 1 %.
+        assert!((trajectory_spread(&runs[0], &runs[2]) - 0.02).abs() < 1e-9);
+        assert!((trajectory_spread(&runs[1], &runs[2]) - 0.01).abs() < 1e-9);
+        // No file for this shape: nothing read.
+        assert!(loaded_trajectories(&files, "cylinder").unwrap().is_empty());
+        // The same resolution in two files is refused, naming both.
+        write_trajectories(&[fall(50, 0.0)], &b, "falling_square").unwrap();
+        let err = loaded_trajectories(&files, "square")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("D/Δx = 50") && err.contains("also in"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
