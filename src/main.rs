@@ -1657,6 +1657,21 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
             "benchmark", "measured", "expected", "error"
         );
         for r in &report.results {
+            // A falling body has no expected value: its score is the spread of its
+            // trajectories against the finest resolution (the issue asks for 5 %).
+            if let Some(spread) = r.spread {
+                println!(
+                    "{:<22} {:>14.6e} {:>14} {:>10}",
+                    r.name,
+                    r.measured,
+                    "spread <= 5 %",
+                    format!("{:.2} %", 100.0 * spread)
+                );
+                for (what, v) in &r.details {
+                    println!("    {what}: {v:.6}");
+                }
+                continue;
+            }
             let err = if r.expected != 0.0 {
                 format!("{:+.3} %", 100.0 * (r.measured - r.expected) / r.expected)
             } else {

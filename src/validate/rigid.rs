@@ -445,15 +445,21 @@ pub fn run_rigid(
                     .push((format!("D/dx={} final x (m)", r.resolution), e.1));
                 res.details
                     .push((format!("D/dx={} final angle (rad)", r.resolution), e.3));
-                // Not known for a trajectory read from a file.
+                if r.resolution != fine.resolution {
+                    res.details.push((
+                        format!("D/dx={} spread vs D/dx={}", r.resolution, fine.resolution),
+                        trajectory_spread(r, fine),
+                    ));
+                }
+                // Not known for a trajectory read from a file (no wall time there).
                 if r.wall_s.is_finite() {
                     res.details
                         .push((format!("D/dx={} wall time (s)", r.resolution), r.wall_s));
+                    res.details.push((
+                        format!("D/dx={} fluid particles removed", r.resolution),
+                        r.removed as f64,
+                    ));
                 }
-                res.details.push((
-                    format!("D/dx={} fluid particles removed", r.resolution),
-                    r.removed as f64,
-                ));
                 if r.stopped.is_some() {
                     let end = r.samples.last().map_or(0.0, |s| s.0);
                     res.details
