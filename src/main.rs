@@ -540,10 +540,28 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", error_chain(&f.error));
             ExitCode::from(f.code)
         }
     }
+}
+
+/// The error and its causes joined by ": ", as anyhow's `{:#}` does, leaving out a cause whose
+/// message already ends the text (`ryushi::Error::Io` shows its io::Error in its own message,
+/// and the chain would repeat it).
+fn error_chain(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let message = cause.to_string();
+        if text.ends_with(&message) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&message);
+    }
+    text
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
