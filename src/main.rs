@@ -1677,27 +1677,20 @@ fn validate_rigid(args: RigidArgs) -> Result<(), Failure> {
         for r in &report.results {
             // A falling body has no expected value: its score is the spread of its
             // trajectories against the finest resolution (the issue asks for 5 %).
-            if let Some(spread) = r.spread {
-                println!(
-                    "{:<22} {:>14.6e} {:>14} {:>10}",
-                    r.name,
-                    r.measured,
-                    "spread <= 5 %",
-                    format!("{:.2} %", 100.0 * spread)
-                );
-                for (what, v) in &r.details {
-                    println!("    {what}: {v:.6}");
-                }
-                continue;
-            }
-            let err = if r.expected != 0.0 {
-                format!("{:+.3} %", 100.0 * (r.measured - r.expected) / r.expected)
-            } else {
-                format!("{:.2e}", r.measured)
+            let (expected, err) = match r.spread {
+                Some(spread) => (
+                    "spread <= 5 %".to_string(),
+                    format!("{:.2} %", 100.0 * spread),
+                ),
+                None if r.expected != 0.0 => (
+                    format!("{:.6e}", r.expected),
+                    format!("{:+.3} %", 100.0 * (r.measured - r.expected) / r.expected),
+                ),
+                None => (format!("{:.6e}", r.expected), format!("{:.2e}", r.measured)),
             };
             println!(
-                "{:<22} {:>14.6e} {:>14.6e} {:>10}",
-                r.name, r.measured, r.expected, err
+                "{:<22} {:>14.6e} {:>14} {:>10}",
+                r.name, r.measured, expected, err
             );
             for (what, v) in &r.details {
                 println!("    {what}: {v:.6}");

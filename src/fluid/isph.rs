@@ -571,11 +571,12 @@ impl<const D: usize> Isph<D> {
     /// to a (so the body takes the push of the Neumann condition that stopped i at it: with the
     /// PPE's mean instead the pairs' difference, ∝ Δx²/Δt, was lost, and a cylinder falling into
     /// water at D/Δx = 20 sank 5 % faster at half the time step) —, the viscous part minus the
-    /// viscous acceleration the pair gives fluid particle i (c_ia its Laplacian weight, ũ_a = 2U_a − ū_a the Adami et
-    /// al. wall velocity, or with wall distances the pairwise extrapolation of
-    /// [`Isph::set_wall_distances`], and ν the pair's viscosity at the wall). Summed over a body it is the fluid force whose integral over a
-    /// submerged body at rest is the buoyancy ρ₀ g V: the body–body pairs that would complete
-    /// −Σ_a V_a ∇p_a cancel in pairs.
+    /// viscous acceleration the pair gives fluid particle i (c_ia its Laplacian weight,
+    /// ũ_a = 2U_a − ū_a the Adami et al. wall velocity, or with wall distances the pairwise
+    /// extrapolation of [`Isph::set_wall_distances`], and ν the pair's viscosity at the wall).
+    /// Summed over a body it is the fluid force whose integral over a submerged body at rest is
+    /// the buoyancy ρ₀ g V: the body–body pairs that would complete −Σ_a V_a ∇p_a cancel in
+    /// pairs.
     pub fn body_particle_forces(&self) -> &[SVector<f64, D>] {
         &self.body_force
     }
@@ -1336,7 +1337,7 @@ impl<const D: usize> Isph<D> {
             }
             max_acc = max_acc.max(((u_new[i] - p.velocity[i]) / dt).norm());
         }
-        if p.body.iter().any(|&b| b != NO_BODY) {
+        if has_bodies {
             self.body_force = body_forces(
                 p,
                 graph,

@@ -559,18 +559,9 @@ fn loaded_trajectories(
     }
     Ok(by_resolution
         .into_iter()
-        .map(
-            |(resolution, (_, samples))| super::rigid_fluid::Trajectory {
-                name: name.to_string(),
-                resolution,
-                samples,
-                particles: 0,
-                steps: 0,
-                removed: 0,
-                stopped: None,
-                wall_s: f64::NAN,
-            },
-        )
+        .map(|(resolution, (_, samples))| {
+            super::rigid_fluid::Trajectory::recorded(name, resolution, samples)
+        })
         .collect())
 }
 
@@ -632,16 +623,7 @@ mod tests {
                 (t, 0.15, 0.2 - 0.1 * t + if k > 0 { lag } else { 0.0 }, 0.0)
             })
             .collect();
-        Trajectory {
-            name: "square".into(),
-            resolution,
-            samples,
-            particles: 0,
-            steps: 0,
-            removed: 0,
-            stopped: None,
-            wall_s: f64::NAN,
-        }
+        Trajectory::recorded("square", resolution, samples)
     }
 
     #[test]

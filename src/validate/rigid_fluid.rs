@@ -273,6 +273,23 @@ pub struct Trajectory {
     pub wall_s: f64,
 }
 
+impl Trajectory {
+    /// A trajectory known only by its samples (read back from a `falling_NAME.csv`): no
+    /// particle or step counts, and a wall time of NaN, which marks it as not run here.
+    pub fn recorded(name: &str, resolution: usize, samples: Vec<(f64, f64, f64, f64)>) -> Self {
+        Self {
+            name: name.to_string(),
+            resolution,
+            samples,
+            particles: 0,
+            steps: 0,
+            removed: 0,
+            stopped: None,
+            wall_s: f64::NAN,
+        }
+    }
+}
+
 /// The falling-body shapes of size D = 50 mm: a cylinder of diameter D, a square of side D and
 /// an L of outer size D with arms 0.4 D thick.
 pub fn falling_shape(name: &str) -> Result<Shape<2>> {
