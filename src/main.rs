@@ -338,7 +338,7 @@ struct RigidArgs {
     resolution: usize,
     /// Also run the fluid benchmarks: the floating box (about 4 minutes on 2 cores) and the
     /// falling cylinder, square and L-shape at each of --falling-resolutions (D/Δx = 50 takes
-    /// one to two hours per shape on 2 cores; see the README).
+    /// 40–50 minutes per shape on 2 cores; see the README).
     #[arg(long)]
     fluid: bool,
     /// Only the benchmarks whose name starts with this (e.g. floating, falling_square).

@@ -4,6 +4,7 @@
 pub mod body;
 pub mod coupled;
 pub mod eti;
+pub mod rings;
 pub mod shapes;
 pub mod system;
 

@@ -3,9 +3,12 @@
 //! A body is resolved by particles on the lattice (k + ½)Δx of its own frame (the frame whose
 //! origin is the shape's centre of mass), so that the outermost particles sit Δx/2 inside a
 //! flat face and the contact surface of the particles (radius Δx/2) is the shape's surface.
+//! [`Shape::body_fitted_particles`] fills a disc with concentric rings instead
+//! ([`body_fitted_rings`]), whose outermost ring is Δx/2 inside the circle at every resolution.
 //! Mass, centre of mass and inertia come from the exact shape, not from the particle count
 //! (NOTES §4.2: better for validation).
 
+use super::rings::body_fitted_rings;
 use crate::{Error, Result};
 use nalgebra::{Matrix3, SVector, Vector2, Vector3};
 
@@ -233,6 +236,51 @@ impl<const D: usize> Shape<D> {
         }
     }
 
+    /// As [`Shape::particles`], except that a disc (2D ball) is the rings of
+    /// [`body_fitted_rings`], mirror-symmetric about the vertical: its outermost ring lies Δx/2
+    /// inside the circle at every Δx, where the lattice's staircase outline changes with Δx (a
+    /// disc falling into water on the lattice sank 8 % faster at D/Δx = 25 than at 20; on rings
+    /// the two agree within 1 %, `docs/rigid.md`). The fluid next to it must then come to it
+    /// (a body entering water), not be cut from a lattice round it: lattice fluid cut round the
+    /// rings leaves a sparse layer, and the added mass the scheme gives a disc deep in water at
+    /// 16 across fell from 0.96 to 0.80 ρπR² (`tests/added_mass.rs` keeps the lattice disc).
+    /// Other shapes and 3D balls are filled as by [`Shape::particles`].
+    pub fn body_fitted_particles(
+        &self,
+        dx: f64,
+        centre: &SVector<f64, D>,
+        keep_depth: f64,
+    ) -> Result<Vec<BodyParticle<D>>> {
+        let Shape::Ball { radius } = self else {
+            return self.particles(dx, centre, keep_depth);
+        };
+        if D != 2 {
+            return self.particles(dx, centre, keep_depth);
+        }
+        self.validate()?;
+        if !(dx.is_finite() && dx > 0.0 && dx <= 2.0 * radius) {
+            return Err(Error::invalid(
+                format!("particle spacing {dx} for a disc of radius {radius}"),
+                "a positive spacing no larger than the diameter",
+            ));
+        }
+        let rings = body_fitted_rings(*radius, dx, keep_depth, 0, std::f64::consts::FRAC_PI_2);
+        Ok(rings
+            .iter()
+            .map(|ring| {
+                let mut x = SVector::<f64, D>::zeros();
+                x[0] = ring.offset[0];
+                x[1] = ring.offset[1];
+                let (depth, normal) = self.surface_distance(&x);
+                BodyParticle {
+                    offset: x - centre,
+                    normal,
+                    depth,
+                }
+            })
+            .collect())
+    }
+
     /// The body's particles at spacing `dx`: lattice points (k + ½)Δx (from the bounding box's
     /// lower corner, so a box of whole multiples of Δx is filled exactly; balls use a lattice
     /// centred on the ball so that it is symmetric) that lie inside the shape, as offsets from
@@ -419,5 +467,47 @@ mod tests {
         // Filled area close to π r².
         let area = ps.len() as f64 * 0.05 * 0.05;
         assert!((area / (std::f64::consts::PI * 0.25) - 1.0).abs() < 0.03);
+    }
+
+    #[test]
+    fn body_fitted_discs_lie_on_rings_half_a_spacing_inside_at_every_resolution() {
+        let s = Shape::<2>::Ball { radius: 0.5 };
+        for resolution in [16usize, 20, 25] {
+            let dx = 1.0 / resolution as f64;
+            let ps = s
+                .body_fitted_particles(dx, &SVector::zeros(), f64::INFINITY)
+                .unwrap();
+            // The outermost particles lie on the circle r = R − Δx/2 (on the lattice their
+            // distance from the surface varies with Δx), the lowest one (or pair, for an odd
+            // count on the ring) under the centre, and the set is mirror-symmetric about the
+            // vertical.
+            let outer = ps.iter().map(|p| p.offset.norm()).fold(0.0, f64::max);
+            assert!(
+                (outer - (0.5 - 0.5 * dx)).abs() < 1e-12,
+                "outermost at {outer}"
+            );
+            let min_y = ps.iter().map(|p| p.offset[1]).fold(f64::INFINITY, f64::min);
+            assert!(
+                (min_y + 0.5 - 0.5 * dx).abs() < 0.02 * dx,
+                "lowest at {min_y}"
+            );
+            for p in &ps {
+                let m = SVector::from([-p.offset[0], p.offset[1]]);
+                assert!(ps.iter().any(|q| (q.offset - m).norm() < 1e-12));
+                assert!((p.depth - (0.5 - p.offset.norm())).abs() < 1e-12);
+            }
+            // One particle per Δx² of the disc, to a few per cent.
+            let area = ps.len() as f64 * dx * dx;
+            assert!((area / (std::f64::consts::PI * 0.25) - 1.0).abs() < 0.03);
+        }
+        // Other shapes as on the lattice.
+        let b = Shape::<2>::Box {
+            size: SVector::from([0.5, 0.25]),
+        };
+        assert_eq!(
+            b.body_fitted_particles(0.05, &SVector::zeros(), f64::INFINITY)
+                .unwrap(),
+            b.particles(0.05, &SVector::zeros(), f64::INFINITY).unwrap()
+        );
     }
 }

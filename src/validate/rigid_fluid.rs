@@ -334,7 +334,8 @@ pub fn falling_shape(name: &str) -> Result<Shape<2>> {
 
 /// A body of density 1500 kg/m³ and size D = 50 mm released at rest with its centre of mass
 /// 0.02 m + D/2 above the water in a tank 0.3 m × 0.25 m with 0.15 m of water (the lecture's
-/// tank; depth, density and release height ours), at `resolution` particles across D; runs to
+/// tank; depth, density and release height ours), at `resolution` particles across D (the
+/// cylinder on rings, [`Shape::body_fitted_particles`]); runs to
 /// `end_time` (1 s). With `snapshots`, writes `falling_NAME_DR_tT.png` there at
 /// [`SNAPSHOT_TIMES`] (see [`plot_tank`]). A step that fails stops the run: the trajectory up to
 /// the last good step is returned with the reason in [`Trajectory::stopped`].
@@ -366,7 +367,8 @@ pub fn falling_body(
     };
     let offset = props.centre - bbox_centre;
     let centre = SVector::from([0.5 * w, depth + 0.02 + 0.5 * d]) + offset;
-    let b = body(&shape, rho_b, dx, centre)?;
+    let particles = shape.body_fitted_particles(dx, &props.centre, f64::INFINITY)?;
+    let b = RigidBody::new(&props, particles, centre, Motion::Free);
     let start = std::time::Instant::now();
     let volume = props.mass / rho_b;
     let mut sim = falling_tank(b, volume, dx)?;
