@@ -152,16 +152,21 @@ pub(crate) fn detect_surface<const D: usize>(
             let flagged = match fs.criterion {
                 SurfaceCriterion::KernelSum { threshold } => {
                     // The lower threshold for a particle inside in the last step and away
-                    // from its surface: neither it nor a neighbour was a surface particle.
+                    // from its surface: neither it nor a neighbour was a surface particle
+                    // (scanned only below the full threshold, where the two can differ).
                     let was_surface = |j: usize| previous.get(j).copied().unwrap_or(false);
-                    let low = fs.keep_inside.filter(|_| {
+                    let away_from_last_surface = || {
                         !was_surface(i)
                             && !graph
                                 .neighbours_of(i)
                                 .iter()
                                 .any(|&j| was_surface(j as usize))
-                    });
-                    kernel_sum[i] < low.unwrap_or(threshold)
+                    };
+                    kernel_sum[i] < threshold
+                        && match fs.keep_inside {
+                            Some(low) if away_from_last_surface() => kernel_sum[i] < low,
+                            _ => true,
+                        }
                 }
                 SurfaceCriterion::PositionDivergence { threshold } => {
                     position_divergence(graph, kernel, volume, i) < threshold

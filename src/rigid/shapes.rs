@@ -251,21 +251,12 @@ impl<const D: usize> Shape<D> {
         centre: &SVector<f64, D>,
         keep_depth: f64,
     ) -> Result<Vec<BodyParticle<D>>> {
-        let Shape::Ball { radius } = self else {
+        let (Shape::Ball { radius }, 2) = (self, D) else {
             return self.particles(dx, centre, keep_depth);
         };
-        if D != 2 {
-            return self.particles(dx, centre, keep_depth);
-        }
-        self.validate()?;
-        if !(dx.is_finite() && dx > 0.0 && dx <= 2.0 * radius) {
-            return Err(Error::invalid(
-                format!("particle spacing {dx} for a disc of radius {radius}"),
-                "a positive spacing no larger than the diameter",
-            ));
-        }
+        self.check_spacing(dx)?;
         let rings = body_fitted_rings(*radius, dx, keep_depth, 0, std::f64::consts::FRAC_PI_2);
-        Ok(rings
+        let particles = rings
             .iter()
             .map(|ring| {
                 let mut x = SVector::<f64, D>::zeros();
@@ -278,7 +269,8 @@ impl<const D: usize> Shape<D> {
                     depth,
                 }
             })
-            .collect())
+            .collect();
+        non_empty(particles, dx)
     }
 
     /// The body's particles at spacing `dx`: lattice points (k + ½)Δx (from the bounding box's
@@ -293,13 +285,7 @@ impl<const D: usize> Shape<D> {
         centre: &SVector<f64, D>,
         keep_depth: f64,
     ) -> Result<Vec<BodyParticle<D>>> {
-        self.validate()?;
-        if !(dx.is_finite() && dx > 0.0) {
-            return Err(Error::invalid(
-                format!("particle spacing {dx}"),
-                "a positive spacing",
-            ));
-        }
+        self.check_spacing(dx)?;
         let (lo, hi) = self.bounds();
         let origin = match self {
             Shape::Ball { radius } => {
@@ -334,14 +320,35 @@ impl<const D: usize> Shape<D> {
                 depth,
             });
         }
-        if out.is_empty() {
+        non_empty(out, dx)
+    }
+
+    /// Checks the shape ([`Shape::validate`]) and that the particle spacing is positive.
+    fn check_spacing(&self, dx: f64) -> Result<()> {
+        self.validate()?;
+        if !(dx.is_finite() && dx > 0.0) {
             return Err(Error::invalid(
-                format!("a body shape smaller than the particle spacing {dx}"),
-                "a shape at least one particle spacing across",
+                format!("particle spacing {dx}"),
+                "a positive spacing",
             ));
         }
-        Ok(out)
+        Ok(())
     }
+}
+
+/// The particles of a body, or an error if the shape is smaller than the spacing `dx` (none
+/// fell inside it).
+fn non_empty<const D: usize>(
+    particles: Vec<BodyParticle<D>>,
+    dx: f64,
+) -> Result<Vec<BodyParticle<D>>> {
+    if particles.is_empty() {
+        return Err(Error::invalid(
+            format!("a body shape smaller than the particle spacing {dx}"),
+            "a shape at least one particle spacing across",
+        ));
+    }
+    Ok(particles)
 }
 
 /// The signed area of a polygon (positive counter-clockwise).
